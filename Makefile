@@ -1,0 +1,44 @@
+VENV ?= .venv
+PY := $(VENV)/bin/python
+EXTRAS ?= ros,test,plot,colcon
+PYTEST_ARGS ?=
+ROS_DOMAIN_ID ?= 42
+
+# Loopback-only network: every ROS-touching target runs with these.
+ROS_ENV := ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_DOMAIN_ID=$(ROS_DOMAIN_ID) MPLBACKEND=Agg
+
+.PHONY: venv test run bench soak reproduce lint format clean
+
+venv: $(VENV)/.installed
+
+$(VENV)/.installed: pyproject.toml setup.py setup.cfg
+	test -x $(PY) || python3 -m venv $(VENV)
+	$(PY) -m pip install --upgrade pip
+	$(PY) -m pip install -e '.[$(EXTRAS)]'
+	touch $@
+
+test: $(VENV)/.installed
+	$(ROS_ENV) $(PY) -m pytest -q $(PYTEST_ARGS)
+
+run: $(VENV)/.installed
+	$(ROS_ENV) $(VENV)/bin/flutter-monitor run --config config/flutter_monitor.yaml
+
+bench: $(VENV)/.installed
+	$(ROS_ENV) $(PY) bench/run_bench.py
+
+soak: $(VENV)/.installed
+	$(ROS_ENV) $(PY) bench/soak.py
+
+reproduce: $(VENV)/.installed
+	$(ROS_ENV) $(VENV)/bin/flutter-monitor reproduce --out docs
+
+lint: $(VENV)/.installed
+	$(VENV)/bin/ruff check . && $(VENV)/bin/ruff format --check .
+
+format: $(VENV)/.installed
+	$(VENV)/bin/ruff format .
+	$(VENV)/bin/ruff check --fix .
+
+clean:
+	rm -rf build/ install/ log/ *.egg-info .pytest_cache .ruff_cache
+	find . -path ./$(VENV) -prune -o -name __pycache__ -type d -exec rm -rf {} +

@@ -1,0 +1,215 @@
+"""Temperature-dependent ply properties (paper Eq 12).
+
+A :class:`PlyMaterial` holds the ply's engineering constants tabulated at two or
+more temperatures. Between table points the properties are interpolated
+piecewise-linearly (Eq 12 is the two-point case); outside the table they are
+extrapolated linearly from the end segment, as the paper does at 300 °C with a
+table that ends at 180 °C, and the result is flagged as extrapolated. A
+non-positive modulus, or a Poisson ratio that makes the ply's compliance
+indefinite, raises :class:`MaterialRangeError`.
+
+Units: temperatures in °C, moduli in Pa, thermal expansion in 1/°C, density in
+kg/m³.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["MaterialRangeError", "PlyMaterial", "PlyProperties"]
+
+
+class MaterialRangeError(ValueError):
+    """The material table gives a physically impossible ply at some temperature."""
+
+
+def _interp_extrap(x: NDArray, xp: NDArray, fp: NDArray) -> NDArray:
+    """Piecewise-linear interpolation with linear extrapolation from the end segments."""
+    idx = np.clip(np.searchsorted(xp, x, side="right") - 1, 0, xp.size - 2)
+    x0 = xp[idx]
+    slope = (fp[idx + 1] - fp[idx]) / (xp[idx + 1] - xp[idx])
+    return fp[idx] + slope * (x - x0)
+
+
+def _integral_extrap(x: NDArray, xp: NDArray, fp: NDArray, x_ref: float) -> NDArray:
+    """Integral from ``x_ref`` to ``x`` of the piecewise-linear, linearly extrapolated ``fp``.
+
+    Exact for the piecewise-linear function; used for thermal strain from a
+    tabulated expansion coefficient.
+    """
+
+    def primitive(t: NDArray) -> NDArray:
+        t = np.asarray(t, dtype=float)
+        # Cumulative integral at the table points.
+        seg = 0.5 * (fp[1:] + fp[:-1]) * np.diff(xp)
+        cum = np.concatenate([[0.0], np.cumsum(seg)])
+        idx = np.clip(np.searchsorted(xp, t, side="right") - 1, 0, xp.size - 2)
+        x0 = xp[idx]
+        f0 = fp[idx]
+        slope = (fp[idx + 1] - fp[idx]) / (xp[idx + 1] - xp[idx])
+        dx = t - x0
+        return cum[idx] + f0 * dx + 0.5 * slope * dx * dx
+
+    return primitive(x) - primitive(np.asarray(x_ref, dtype=float))
+
+
+def _as_table(name: str, values: ArrayLike, n: int) -> tuple[float, ...]:
+    arr = np.asarray(values, dtype=float).ravel()
+    if arr.size != n:
+        raise ValueError(
+            f"material.{name}: has {arr.size} entries, but material.temperatures_c has {n}; "
+            "every property table must have one entry per temperature"
+        )
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"material.{name}: {arr.tolist()} contains non-finite values")
+    return tuple(float(v) for v in arr)
+
+
+@dataclass(frozen=True)
+class PlyProperties:
+    """Ply properties evaluated at an array of temperatures (all arrays share its shape).
+
+    Attributes
+    ----------
+    e1, e2, g12 : moduli [Pa]
+    nu12 : major Poisson ratio [-]
+    alpha1, alpha2 : thermal expansion coefficients [1/°C] (zeros when not tabulated)
+    extrapolated : bool array, True where the temperature lies outside the table
+    """
+
+    e1: NDArray
+    e2: NDArray
+    g12: NDArray
+    nu12: NDArray
+    alpha1: NDArray
+    alpha2: NDArray
+    extrapolated: NDArray
+
+
+@dataclass(frozen=True)
+class PlyMaterial:
+    """A temperature-dependent orthotropic ply (Eq 12 generalised to a table).
+
+    Parameters
+    ----------
+    temperatures_c : strictly increasing table temperatures [°C], at least two
+    e1_pa, e2_pa, g12_pa : moduli at the table temperatures [Pa]
+    nu12 : major Poisson ratio at the table temperatures [-]
+    density_kg_m3 : constant density [kg/m³]
+    alpha1_per_c, alpha2_per_c : optional expansion coefficients at the table
+        temperatures [1/°C]; zero when omitted
+    """
+
+    temperatures_c: tuple[float, ...]
+    e1_pa: tuple[float, ...]
+    e2_pa: tuple[float, ...]
+    g12_pa: tuple[float, ...]
+    nu12: tuple[float, ...]
+    density_kg_m3: float
+    alpha1_per_c: tuple[float, ...] | None = None
+    alpha2_per_c: tuple[float, ...] | None = None
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.temperatures_c, dtype=float).ravel()
+        if t.size < 2:
+            raise ValueError(
+                f"material.temperatures_c: {t.tolist()} has {t.size} entries; "
+                "at least two temperatures are required"
+            )
+        if not np.all(np.isfinite(t)):
+            raise ValueError(f"material.temperatures_c: {t.tolist()} contains non-finite values")
+        if np.any(np.diff(t) <= 0.0):
+            raise ValueError(
+                f"material.temperatures_c: {t.tolist()} must be strictly increasing"
+            )
+        if np.any(t < -273.15):
+            raise ValueError(
+                f"material.temperatures_c: {t.tolist()} lies below absolute zero (-273.15 °C)"
+            )
+        object.__setattr__(self, "temperatures_c", tuple(float(v) for v in t))
+        n = t.size
+        for name in ("e1_pa", "e2_pa", "g12_pa", "nu12"):
+            object.__setattr__(self, name, _as_table(name, getattr(self, name), n))
+        for name in ("alpha1_per_c", "alpha2_per_c"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, _as_table(name, getattr(self, name), n))
+        for name in ("e1_pa", "e2_pa", "g12_pa"):
+            vals = np.asarray(getattr(self, name))
+            if np.any(vals <= 0.0):
+                raise ValueError(f"material.{name}: {vals.tolist()} must be > 0 at every point")
+        rho = float(self.density_kg_m3)
+        if not np.isfinite(rho) or rho <= 0.0:
+            raise ValueError(f"material.density_kg_m3: {self.density_kg_m3!r} must be > 0")
+        object.__setattr__(self, "density_kg_m3", rho)
+        # Check the table points themselves are physical.
+        self.properties(t)
+
+    @property
+    def t_min_c(self) -> float:
+        """Lowest table temperature [°C]."""
+        return self.temperatures_c[0]
+
+    @property
+    def t_max_c(self) -> float:
+        """Highest table temperature [°C]."""
+        return self.temperatures_c[-1]
+
+    def properties(self, temperature_c: ArrayLike) -> PlyProperties:
+        """Evaluate the ply at ``temperature_c`` (any shape) [°C].
+
+        Raises
+        ------
+        MaterialRangeError
+            if a modulus is non-positive or ``1 - nu12 nu21 <= 0`` at some
+            temperature (for example far outside the table).
+        """
+        t = np.asarray(temperature_c, dtype=float)
+        if not np.all(np.isfinite(t)):
+            raise MaterialRangeError(f"temperature {t.tolist()} °C is not finite")
+        if np.any(t < -273.15):
+            raise MaterialRangeError(
+                f"temperature {np.min(t):.6g} °C lies below absolute zero (-273.15 °C)"
+            )
+        tp = np.asarray(self.temperatures_c)
+
+        def ev(vals: tuple[float, ...] | None) -> NDArray:
+            if vals is None:
+                return np.zeros_like(t)
+            return _interp_extrap(t, tp, np.asarray(vals))
+
+        e1, e2, g12, nu12 = ev(self.e1_pa), ev(self.e2_pa), ev(self.g12_pa), ev(self.nu12)
+        for name, arr in (("E1", e1), ("E2", e2), ("G12", g12)):
+            if np.any(arr <= 0.0):
+                bad = float(t.ravel()[np.argmin(arr.ravel())])
+                raise MaterialRangeError(
+                    f"{name} extrapolated to {float(np.min(arr)):.4g} Pa at {bad:.6g} °C; "
+                    f"moduli must stay > 0 (table covers {tp[0]:g} to {tp[-1]:g} °C)"
+                )
+        if np.any(nu12 * nu12 * e2 / e1 >= 1.0) or np.any(nu12 <= -1.0):
+            raise MaterialRangeError(
+                "nu12 gives 1 - nu12*nu21 <= 0 (indefinite ply) within the requested temperatures"
+            )
+        extrap = (t < tp[0]) | (t > tp[-1])
+        return PlyProperties(e1, e2, g12, nu12, ev(self.alpha1_per_c), ev(self.alpha2_per_c), extrap)
+
+    def thermal_strain(self, temperature_c: ArrayLike, reference_c: float) -> NDArray:
+        """Free principal thermal strains, shape ``(2,) + temperature.shape`` [-].
+
+        ``eps_i = integral of alpha_i(T) dT`` from ``reference_c`` to the
+        temperature; equal to ``alpha * dT`` for a constant coefficient (Eq 9).
+        """
+        t = np.asarray(temperature_c, dtype=float)
+        tp = np.asarray(self.temperatures_c)
+        out = np.zeros((2,) + t.shape)
+        for i, vals in enumerate((self.alpha1_per_c, self.alpha2_per_c)):
+            if vals is not None:
+                out[i] = _integral_extrap(t, tp, np.asarray(vals), reference_c)
+        return out
+
+    def reference_rigidity_factor(self) -> float:
+        """``E1 / (1 - nu12 nu21)`` at the first table temperature [Pa] (for D_ref, Eq 32)."""
+        e1, e2, nu = self.e1_pa[0], self.e2_pa[0], self.nu12[0]
+        return e1 / (1.0 - nu * nu * e2 / e1)
