@@ -22,13 +22,15 @@ class Assembler:
 
     Parameters
     ----------
-    element_dofs : ``(n_elements, 48)`` global dof numbers
+    element_dofs : ``(n_elements, 48)`` global dof numbers; ``-1`` marks a constrained
+        dof whose rows and columns are left out
     n_dofs : number of global dofs
     """
 
     element_dofs: NDArray
     n_dofs: int
     _slot: NDArray = field(init=False, repr=False)
+    _keep: NDArray = field(init=False, repr=False)
     _indptr: NDArray = field(init=False, repr=False)
     _indices: NDArray = field(init=False, repr=False)
 
@@ -40,6 +42,9 @@ class Assembler:
         # Element-matrix layout (a, b, e) -> flatten in that order.
         rows = np.moveaxis(rows, 0, -1).ravel()
         cols = np.moveaxis(cols, 0, -1).ravel()
+        # Negative dof numbers mark constrained dofs: their entries are dropped.
+        self._keep = np.flatnonzero((rows >= 0) & (cols >= 0))
+        rows, cols = rows[self._keep], cols[self._keep]
         pattern = sp.coo_matrix(
             (np.ones(rows.size), (rows, cols)), shape=(self.n_dofs, self.n_dofs)
         ).tocsr()
@@ -59,7 +64,7 @@ class Assembler:
     def assemble(self, element_matrices: NDArray) -> sp.csr_matrix:
         """Global matrix from element matrices ``(48, 48, n_elements)``."""
         em = np.asarray(element_matrices, dtype=float)
-        data = np.bincount(self._slot, weights=em.ravel(), minlength=self.nnz)
+        data = np.bincount(self._slot, weights=em.ravel()[self._keep], minlength=self.nnz)
         return sp.csr_matrix((data, self._indices, self._indptr), shape=(self.n_dofs,) * 2)
 
     def assemble_shared(self, reference: NDArray, weights: NDArray) -> sp.csr_matrix:
@@ -69,6 +74,7 @@ class Assembler:
 
     def assemble_vector(self, element_vectors: NDArray) -> NDArray:
         """Global vector from element vectors ``(48, n_elements)``."""
-        dofs = np.asarray(self.element_dofs).T  # (48, e)
-        return np.bincount(dofs.ravel(), weights=np.asarray(element_vectors).ravel(),
-                           minlength=self.n_dofs)
+        dofs = np.asarray(self.element_dofs).T.ravel()  # (48 e,)
+        vals = np.asarray(element_vectors, dtype=float).ravel()
+        keep = dofs >= 0
+        return np.bincount(dofs[keep], weights=vals[keep], minlength=self.n_dofs)

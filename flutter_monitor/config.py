@@ -1,0 +1,413 @@
+"""Immutable, validated configuration, read from one ROS-parameters YAML file.
+
+The same file serves the ``analyze`` CLI and the ROS node::
+
+    flutter_monitor:
+      ros__parameters:
+        plate: {length_m, width_m, thickness_m, boundary, layup_deg}
+        material: {temperatures_c, e1_pa, e2_pa, g12_pa, nu12, density_kg_m3,
+                   alpha1_per_c, alpha2_per_c}
+        mesh: {nx, ny}
+        aero: {beta, speed_of_sound_m_s}
+        flutter: {lambda_max, imag_tolerance, n_modes}
+        thermal: {inplane_edges, stress_free_temperature_c}
+        damping: {aerodynamic, structural_ratio}
+        reduced: {...envelope of the offline basis...}
+        monitor: {...node thresholds and topics...}
+
+Only ``plate``, ``material`` and ``mesh`` are required; every other key has a
+default. Errors raise :class:`ConfigError` with a message that names the
+parameter, its value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import MISSING, dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .boundary import validate_boundary
+from .materials import PlyMaterial
+
+__all__ = [
+    "AeroConfig",
+    "ConfigError",
+    "DampingConfig",
+    "FlutterConfig",
+    "MeshConfig",
+    "MonitorConfig",
+    "NodeConfig",
+    "PanelConfig",
+    "PlateConfig",
+    "ReducedConfig",
+    "ThermalConfig",
+    "config_from_mapping",
+    "config_from_parameters",
+    "load_config",
+]
+
+
+class ConfigError(ValueError):
+    """Invalid configuration; the message names the parameter, its value and what is allowed."""
+
+
+def _finite(name: str, v: Any, *, positive: bool = False, nonneg: bool = False) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ConfigError(f"{name}: {v!r} must be a number")
+    x = float(v)
+    if not math.isfinite(x):
+        raise ConfigError(f"{name}: {v!r} must be finite")
+    if positive and x <= 0:
+        raise ConfigError(f"{name}: {v!r} must be > 0")
+    if nonneg and x < 0:
+        raise ConfigError(f"{name}: {v!r} must be >= 0")
+    return x
+
+
+def _number_list(name: str, v: Any, *, min_len: int = 1) -> tuple[float, ...]:
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        v = [v]
+    if not isinstance(v, (list, tuple)) or len(v) < min_len:
+        raise ConfigError(f"{name}: {v!r} must be a list of at least {min_len} numbers")
+    return tuple(_finite(name, x) for x in v)
+
+
+@dataclass(frozen=True)
+class PlateConfig:
+    """Panel geometry and layup. ``a = length_m`` runs along the flow."""
+
+    length_m: float
+    width_m: float
+    thickness_m: float
+    boundary: str
+    layup_deg: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        for n in ("length_m", "width_m", "thickness_m"):
+            object.__setattr__(self, n, _finite(f"plate.{n}", getattr(self, n), positive=True))
+        if self.thickness_m >= min(self.length_m, self.width_m):
+            raise ConfigError(
+                f"plate.thickness_m: {self.thickness_m!r} must be much smaller than the panel "
+                f"size ({min(self.length_m, self.width_m)!r} m) for Kirchhoff plate theory"
+            )
+        try:
+            object.__setattr__(self, "boundary", validate_boundary(self.boundary))
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
+        object.__setattr__(self, "layup_deg", _number_list("plate.layup_deg", self.layup_deg))
+
+
+@dataclass(frozen=True)
+class MeshConfig:
+    """Structured mesh: ``nx`` elements along the flow, ``ny`` across."""
+
+    nx: int = 10
+    ny: int = 10
+
+    def __post_init__(self) -> None:
+        for n in ("nx", "ny"):
+            v = getattr(self, n)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or int(v) != v:
+                raise ConfigError(f"mesh.{n}: {v!r} must be an integer from 2 to 80")
+            if not 2 <= int(v) <= 80:
+                raise ConfigError(f"mesh.{n}: {v!r} must be an integer from 2 to 80")
+            object.__setattr__(self, n, int(v))
+
+
+@dataclass(frozen=True)
+class AeroConfig:
+    """Piston theory (Eq 17-19).
+
+    ``beta``: ``"prandtl"`` for ``beta = sqrt(M^2 - 1)`` (default) or ``"mach"`` for the
+    paper's high-Mach form ``beta = M`` (Eq 18-19). ``speed_of_sound_m_s`` gives the flow
+    speed ``V = M c`` for aerodynamic damping.
+    """
+
+    beta: str = "prandtl"
+    speed_of_sound_m_s: float = 340.0
+
+    def __post_init__(self) -> None:
+        if self.beta not in ("prandtl", "mach"):
+            raise ConfigError(f"aero.beta: {self.beta!r} must be 'prandtl' or 'mach'")
+        object.__setattr__(
+            self,
+            "speed_of_sound_m_s",
+            _finite("aero.speed_of_sound_m_s", self.speed_of_sound_m_s, positive=True),
+        )
+
+
+@dataclass(frozen=True)
+class FlutterConfig:
+    """Flutter-boundary search.
+
+    ``lambda_max``: search limit on lambda; ``imag_tolerance``: an eigenvalue counts as
+    complex when ``|Im kappa| > imag_tolerance * max|kappa|``; ``n_modes``: structural modes
+    kept in the full-order modal flutter solve.
+    """
+
+    lambda_max: float = 5000.0
+    imag_tolerance: float = 1e-7
+    n_modes: int = 30
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "lambda_max", _finite("flutter.lambda_max", self.lambda_max, positive=True)
+        )
+        tol = _finite("flutter.imag_tolerance", self.imag_tolerance, positive=True)
+        if tol >= 1e-2:
+            raise ConfigError(f"flutter.imag_tolerance: {tol!r} must be in (0, 0.01)")
+        object.__setattr__(self, "imag_tolerance", tol)
+        if isinstance(self.n_modes, bool) or int(self.n_modes) != self.n_modes:
+            raise ConfigError(f"flutter.n_modes: {self.n_modes!r} must be an integer >= 6")
+        if not 6 <= int(self.n_modes) <= 200:
+            raise ConfigError(f"flutter.n_modes: {self.n_modes!r} must be from 6 to 200")
+        object.__setattr__(self, "n_modes", int(self.n_modes))
+
+
+@dataclass(frozen=True)
+class ThermalConfig:
+    """Thermal prestress.
+
+    ``inplane_edges``: ``"free"`` (stress-free expansion, the paper's case; no prestress)
+    or ``"immovable"`` (supported edges held in-plane; a membrane solve gives the thermal
+    in-plane forces). ``stress_free_temperature_c`` defaults to the table's first
+    temperature.
+    """
+
+    inplane_edges: str = "free"
+    stress_free_temperature_c: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.inplane_edges not in ("free", "immovable"):
+            raise ConfigError(
+                f"thermal.inplane_edges: {self.inplane_edges!r} must be 'free' or 'immovable'"
+            )
+        if self.stress_free_temperature_c is not None:
+            t = _finite("thermal.stress_free_temperature_c", self.stress_free_temperature_c)
+            if t < -273.15:
+                raise ConfigError(
+                    f"thermal.stress_free_temperature_c: {t!r} lies below -273.15 °C"
+                )
+            object.__setattr__(self, "stress_free_temperature_c", t)
+
+
+@dataclass(frozen=True)
+class DampingConfig:
+    """Optional damping. ``aerodynamic``: include Eq 17's ``dw/dt`` term;
+    ``structural_ratio``: modal viscous damping ratio ``zeta`` of every mode."""
+
+    aerodynamic: bool = False
+    structural_ratio: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.aerodynamic, bool):
+            raise ConfigError(f"damping.aerodynamic: {self.aerodynamic!r} must be true or false")
+        z = _finite("damping.structural_ratio", self.structural_ratio, nonneg=True)
+        if z >= 1.0:
+            raise ConfigError(f"damping.structural_ratio: {z!r} must be in [0, 1)")
+        object.__setattr__(self, "structural_ratio", z)
+
+    @property
+    def enabled(self) -> bool:
+        return self.aerodynamic or self.structural_ratio > 0.0
+
+
+@dataclass(frozen=True)
+class ReducedConfig:
+    """Envelope and size of the offline reduced basis used by the online monitor.
+
+    Temperatures [°C]: the basis is trained on uniform fields from ``t_min_c`` to
+    ``t_max_c`` and leading-trailing differences up to ``gradient_max_c``.
+    ``flutter_modes``: structural modes of the reduced model kept in the flutter solve.
+    """
+
+    t_min_c: float = -100.0
+    t_max_c: float = 500.0
+    gradient_max_c: float = 250.0
+    flutter_modes: int = 12
+    snapshot_modes: int = 24
+
+    def __post_init__(self) -> None:
+        for n in ("t_min_c", "t_max_c"):
+            object.__setattr__(self, n, _finite(f"reduced.{n}", getattr(self, n)))
+        if self.t_min_c < -273.15 or self.t_max_c <= self.t_min_c:
+            raise ConfigError(
+                f"reduced.t_min_c/t_max_c: ({self.t_min_c!r}, {self.t_max_c!r}) must satisfy "
+                "-273.15 <= t_min_c < t_max_c"
+            )
+        object.__setattr__(
+            self,
+            "gradient_max_c",
+            _finite("reduced.gradient_max_c", self.gradient_max_c, nonneg=True),
+        )
+        for n, lo, hi in (("flutter_modes", 4, 40), ("snapshot_modes", 6, 80)):
+            v = getattr(self, n)
+            if isinstance(v, bool) or int(v) != v or not lo <= int(v) <= hi:
+                raise ConfigError(f"reduced.{n}: {v!r} must be an integer from {lo} to {hi}")
+            object.__setattr__(self, n, int(v))
+
+
+_INPUT_TYPES = ("std_msgs/Float64", "sensor_msgs/Temperature")
+
+
+@dataclass(frozen=True)
+class NodeConfig:
+    """Run-time settings of the ROS node (changeable while running)."""
+
+    margin_warn_threshold: float = 0.32
+    input_timeout_s: float = 1.0
+    max_update_rate_hz: float = 200.0
+    diagnostics_period_s: float = 1.0
+    mach_type: str = "std_msgs/Float64"
+    dynamic_pressure_type: str = "std_msgs/Float64"
+    leading_edge_temperature_type: str = "std_msgs/Float64"
+    trailing_edge_temperature_type: str = "std_msgs/Float64"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self,
+            "margin_warn_threshold",
+            _finite("monitor.margin_warn_threshold", self.margin_warn_threshold, nonneg=True),
+        )
+        for n in ("input_timeout_s", "max_update_rate_hz", "diagnostics_period_s"):
+            object.__setattr__(self, n, _finite(f"monitor.{n}", getattr(self, n), positive=True))
+        for n in ("mach_type", "dynamic_pressure_type"):
+            if getattr(self, n) != "std_msgs/Float64":
+                raise ConfigError(f"monitor.{n}: {getattr(self, n)!r} must be 'std_msgs/Float64'")
+        for n in ("leading_edge_temperature_type", "trailing_edge_temperature_type"):
+            if getattr(self, n) not in _INPUT_TYPES:
+                raise ConfigError(
+                    f"monitor.{n}: {getattr(self, n)!r} must be one of {', '.join(_INPUT_TYPES)}"
+                )
+
+
+@dataclass(frozen=True)
+class PanelConfig:
+    """Everything that defines the finite-element model (read-only in the node)."""
+
+    plate: PlateConfig
+    material: PlyMaterial
+    mesh: MeshConfig = field(default_factory=MeshConfig)
+    aero: AeroConfig = field(default_factory=AeroConfig)
+    flutter: FlutterConfig = field(default_factory=FlutterConfig)
+    thermal: ThermalConfig = field(default_factory=ThermalConfig)
+    damping: DampingConfig = field(default_factory=DampingConfig)
+    reduced: ReducedConfig = field(default_factory=ReducedConfig)
+
+    @property
+    def stress_free_temperature_c(self) -> float:
+        t = self.thermal.stress_free_temperature_c
+        return self.material.temperatures_c[0] if t is None else t
+
+
+@dataclass(frozen=True)
+class MonitorConfig:
+    """A whole configuration file: the panel model plus the node's run-time settings."""
+
+    panel: PanelConfig
+    node: NodeConfig = field(default_factory=NodeConfig)
+
+
+_SECTIONS: dict[str, type] = {
+    "plate": PlateConfig,
+    "material": PlyMaterial,
+    "mesh": MeshConfig,
+    "aero": AeroConfig,
+    "flutter": FlutterConfig,
+    "thermal": ThermalConfig,
+    "damping": DampingConfig,
+    "reduced": ReducedConfig,
+    "monitor": NodeConfig,
+}
+_REQUIRED = ("plate", "material", "mesh")
+
+
+def _build_section(name: str, cls: type, values: Any) -> Any:
+    if not isinstance(values, dict):
+        raise ConfigError(f"{name}: {values!r} must be a mapping of keys to values")
+    names = [f.name for f in fields(cls)]
+    unknown = sorted(set(values) - set(names))
+    if unknown:
+        raise ConfigError(
+            f"{name}.{unknown[0]}: unknown key (value {values[unknown[0]]!r}); "
+            f"allowed keys are {', '.join(names)}"
+        )
+    required = [
+        f.name for f in fields(cls) if f.default is MISSING and f.default_factory is MISSING
+    ]
+    missing = [n for n in required if n not in values]
+    if missing:
+        raise ConfigError(f"{name}.{missing[0]}: required key is missing")
+    try:
+        return cls(**values)
+    except ConfigError:
+        raise
+    except (TypeError, ValueError) as exc:
+        msg = str(exc)
+        if not msg.startswith(name):
+            msg = f"{name}: {msg}"
+        raise ConfigError(msg) from None
+
+
+def config_from_mapping(params: dict[str, Any]) -> MonitorConfig:
+    """Build a :class:`MonitorConfig` from the nested ``ros__parameters`` mapping."""
+    if not isinstance(params, dict):
+        raise ConfigError(f"ros__parameters: {params!r} must be a mapping")
+    unknown = sorted(set(params) - set(_SECTIONS))
+    if unknown:
+        raise ConfigError(
+            f"{unknown[0]}: unknown section (value {params[unknown[0]]!r}); "
+            f"allowed sections are {', '.join(_SECTIONS)}"
+        )
+    for sec in _REQUIRED:
+        if sec not in params:
+            raise ConfigError(f"{sec}: required section is missing")
+    built = {sec: _build_section(sec, cls, params[sec]) for sec, cls in _SECTIONS.items()
+             if sec in params}
+    node = built.pop("monitor", NodeConfig())
+    try:
+        panel = PanelConfig(**built)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+    return MonitorConfig(panel=panel, node=node)
+
+
+def config_from_parameters(flat: dict[str, Any]) -> MonitorConfig:
+    """Build from flat dotted ROS parameter names (``"plate.length_m"`` → value)."""
+    nested: dict[str, Any] = {}
+    for key, value in flat.items():
+        parts = key.split(".")
+        if len(parts) != 2:
+            raise ConfigError(f"{key}: {value!r} is not a 'section.key' parameter name")
+        nested.setdefault(parts[0], {})[parts[1]] = value
+    return config_from_mapping(nested)
+
+
+def load_config(path: str | Path, node_name: str = "flutter_monitor") -> MonitorConfig:
+    """Read a ROS-parameters YAML file (``<node_name>`` or ``/**`` → ``ros__parameters``)."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as exc:
+        raise ConfigError(f"config file {str(p)!r}: cannot be read ({exc.strerror})") from None
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"config file {str(p)!r}: is not valid YAML ({exc})") from None
+    if not isinstance(doc, dict):
+        raise ConfigError(f"config file {str(p)!r}: top level must be a mapping, got {doc!r}")
+    for key in (node_name, "/" + node_name, "/**"):
+        if key in doc:
+            section = doc[key]
+            break
+    else:
+        raise ConfigError(
+            f"config file {str(p)!r}: no '{node_name}' (or '/**') node section; "
+            f"top-level keys are {list(doc)}"
+        )
+    if not isinstance(section, dict) or "ros__parameters" not in section:
+        raise ConfigError(f"{node_name}: {section!r} must contain 'ros__parameters'")
+    return config_from_mapping(section["ros__parameters"])
