@@ -1,0 +1,348 @@
+"""Online flutter monitor: one flight condition in, margin and frequencies out.
+
+Offline (:meth:`FlutterMonitor.from_config`): assemble the finite-element
+operators (:mod:`flutter_monitor.model`) and the reduced basis
+(:mod:`flutter_monitor.reduced`).
+
+Online (:meth:`FlutterMonitor.update`), for Mach ``M``, dynamic pressure
+``q`` and leading/trailing-edge temperatures (Eq 13):
+
+1. evaluate the ply stiffness at the column-edge temperatures (Eq 12) and
+   combine the precomputed zone stiffnesses (Eq 10-11);
+2. solve the reduced structural eigenproblem (natural frequencies);
+3. search the undamped coalescence boundary ``lambda_cr`` (Eq 31) in the
+   lowest ``reduced.flutter_modes`` modes, or with damping on the growth-rate
+   boundary (Eq 17-18);
+4. report ``q_cr = lambda_cr beta D_ref / (2 a^3)``, the margin
+   ``q_cr / q - 1``, the equivalent-airspeed margin ``sqrt(q_cr / q) - 1``
+   and the aeroelastic frequencies at the current ``lambda = 2 q a^3 /
+   (beta D_ref)`` (Eq 32).
+
+Nothing raises out of :meth:`~FlutterMonitor.update` for bad flight data: the
+report's status is ``error`` with the reasons, and no margin is claimed.
+Each update starts from scratch, so a result never depends on the history.
+"""
+
+from __future__ import annotations
+
+import enum
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .analysis import (
+    SingularPanelError,
+    beta_of_mach,
+    flutter_analysis,
+    modal_aero_damping,
+    thermal_buckling_factor,
+)
+from .config import MonitorConfig, PanelConfig, load_config
+from .flutter import FlutterResult, coalescence_boundary, damped_boundary, damped_eigenvalues
+from .laminate import reduced_stiffness
+from .materials import MaterialRangeError
+from .model import PanelModel
+from .reduced import ReducedModel, build_reduced_model
+from .thermal import LinearField
+
+__all__ = ["FlightCondition", "FlutterMonitor", "MonitorReport", "Status"]
+
+log = logging.getLogger(__name__)
+
+#: Below this Mach number piston theory is outside its usual range (warning).
+LOW_MACH_WARNING = 1.6
+#: Dynamic pressures above this are rejected as absurd [Pa] (about 100 atm).
+Q_MAX_PA = 1.0e7
+#: Number of frequencies reported.
+N_REPORTED = 6
+
+
+class Status(str, enum.Enum):
+    """Outcome of one update."""
+
+    OK = "ok"
+    WARN = "warn"
+    ERROR = "error"
+
+
+@dataclass(frozen=True)
+class FlightCondition:
+    """One flight condition: Mach [-], dynamic pressure [Pa], edge temperatures [°C]."""
+
+    mach: float
+    dynamic_pressure_pa: float
+    t_leading_c: float
+    t_trailing_c: float
+
+
+@dataclass(frozen=True)
+class MonitorReport:
+    """Result of one :meth:`FlutterMonitor.update`.
+
+    ``valid`` is True when the margin numbers may be used (status ``ok`` or
+    ``warn``); otherwise they are ``nan`` and ``reasons`` says why.
+
+    Attributes
+    ----------
+    margin : ``q_cr / q - 1`` [-] (a lower bound when ``flutter_found`` is False)
+    eas_margin : ``sqrt(q_cr / q) - 1`` [-], the equivalent-airspeed margin
+    critical_dynamic_pressure_pa : ``q_cr`` [Pa]
+    lambda_now, lambda_cr, kappa_cr : nondimensional pressure now, at onset, and
+        the coalescence frequency (Eq 32)
+    frequencies_hz : aeroelastic frequencies at the current condition, ``(6,)`` [Hz]
+    natural_frequencies_hz : structural frequencies at the current temperatures [Hz]
+    damping_ratios : modal damping ratios at the current condition (damping on), else None
+    coalescing_modes : 1-based mode pair that coalesces at onset
+    thermal_buckling_factor : load factor on the thermal in-plane forces to buckling
+        (``inf`` with stress-free expansion)
+    flutter_found : False when no onset lies below ``flutter.lambda_max``
+    extrapolated : a temperature lies outside the material table
+    compute_time_s : wall time of the update [s]
+    """
+
+    status: Status
+    reasons: tuple[str, ...]
+    condition: FlightCondition
+    margin: float = math.nan
+    eas_margin: float = math.nan
+    critical_dynamic_pressure_pa: float = math.nan
+    lambda_now: float = math.nan
+    lambda_cr: float = math.nan
+    kappa_cr: float = math.nan
+    frequencies_hz: NDArray = field(default_factory=lambda: np.full(N_REPORTED, np.nan))
+    natural_frequencies_hz: NDArray = field(default_factory=lambda: np.full(N_REPORTED, np.nan))
+    damping_ratios: NDArray | None = None
+    coalescing_modes: tuple[int, int] | None = None
+    thermal_buckling_factor: float = math.inf
+    flutter_found: bool = False
+    extrapolated: bool = False
+    compute_time_s: float = 0.0
+
+    @property
+    def valid(self) -> bool:
+        """True when the margin numbers are usable."""
+        return self.status is not Status.ERROR
+
+
+def _check_condition(c: FlightCondition) -> list[str]:
+    """Reasons why ``c`` cannot be evaluated (empty when usable)."""
+    bad: list[str] = []
+    vals = {
+        "mach": c.mach,
+        "dynamic_pressure_pa": c.dynamic_pressure_pa,
+        "t_leading_c": c.t_leading_c,
+        "t_trailing_c": c.t_trailing_c,
+    }
+    for name, v in vals.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
+            bad.append(f"{name} {v!r} is not a number")
+        elif not math.isfinite(float(v)):
+            bad.append(f"{name} {v!r} is not finite")
+    if bad:
+        return bad
+    if c.mach <= 1.0:
+        bad.append(f"mach {c.mach:.6g} <= 1: piston theory is supersonic only")
+    if c.dynamic_pressure_pa < 0.0:
+        bad.append(f"dynamic_pressure_pa {c.dynamic_pressure_pa:.6g} is negative")
+    elif c.dynamic_pressure_pa > Q_MAX_PA:
+        bad.append(f"dynamic_pressure_pa {c.dynamic_pressure_pa:.6g} exceeds {Q_MAX_PA:.3g} Pa")
+    for name in ("t_leading_c", "t_trailing_c"):
+        if vals[name] < -273.15:
+            bad.append(f"{name} {vals[name]:.6g} °C is below absolute zero")
+    return bad
+
+
+class FlutterMonitor:
+    """The online engine. Build once (offline), then call :meth:`update` per condition.
+
+    Parameters
+    ----------
+    config : the panel configuration
+    solver : ``"reduced"`` (default, fast) or ``"full"`` (full-order reference)
+    """
+
+    def __init__(self, config: PanelConfig, solver: str = "reduced") -> None:
+        if solver not in ("reduced", "full"):
+            raise ValueError(f"solver {solver!r} must be 'reduced' or 'full'")
+        t0 = time.perf_counter()
+        self.config = config
+        self.solver = solver
+        self.model = PanelModel(config)
+        self.reduced: ReducedModel | None = None
+        if solver == "reduced":
+            self.reduced = build_reduced_model(self.model)
+        self.precompute_time_s = time.perf_counter() - t0
+        log.info("flutter monitor (%s) precomputed in %.3f s", solver, self.precompute_time_s)
+
+    @classmethod
+    def from_config(cls, config: MonitorConfig | PanelConfig, solver: str = "reduced"
+                    ) -> FlutterMonitor:
+        """Build from a loaded configuration."""
+        panel = config.panel if isinstance(config, MonitorConfig) else config
+        return cls(panel, solver)
+
+    @classmethod
+    def from_yaml(cls, path: str | Path, solver: str = "reduced") -> FlutterMonitor:
+        """Load a ROS-parameters YAML file and build (offline precompute)."""
+        return cls(load_config(path).panel, solver)
+
+    # ------------------------------------------------------------------ online
+    def update(self, condition: FlightCondition) -> MonitorReport:
+        """Evaluate one flight condition; never raises for bad flight data."""
+        t0 = time.perf_counter()
+        bad = _check_condition(condition)
+        if bad:
+            return MonitorReport(Status.ERROR, tuple(bad), condition,
+                                 compute_time_s=time.perf_counter() - t0)
+        try:
+            report = self._evaluate(condition)
+        except (MaterialRangeError, SingularPanelError, np.linalg.LinAlgError,
+                FloatingPointError, ValueError) as exc:
+            report = MonitorReport(Status.ERROR, (str(exc),), condition)
+        return _with_time(report, time.perf_counter() - t0)
+
+    def _evaluate(self, c: FlightCondition) -> MonitorReport:
+        cfg = self.config
+        model = self.model
+        warnings: list[str] = []
+        if c.mach < LOW_MACH_WARNING:
+            warnings.append(
+                f"mach {c.mach:.3g} < {LOW_MACH_WARNING}: piston theory is outside its usual range"
+            )
+        field_ = LinearField(float(c.t_leading_c), float(c.t_trailing_c))
+        t_edges = field_.column_edges(model.mesh.nx)
+        props = model.material.properties(t_edges)
+        extrapolated = bool(np.any(props.extrapolated))
+        if extrapolated:
+            warnings.append(
+                f"temperature outside the material table ({model.material.t_min_c:g} to "
+                f"{model.material.t_max_c:g} °C): properties extrapolated"
+            )
+        beta = beta_of_mach(float(c.mach), cfg.aero.beta)
+        lam_now = model.lambda_from_q(float(c.dynamic_pressure_pa), beta)
+
+        mu_buckle = thermal_buckling_factor(model, field_)
+        if mu_buckle <= 1.0:
+            return MonitorReport(
+                Status.ERROR,
+                (f"thermally buckled (buckling factor {mu_buckle:.3g} <= 1): linear flutter "
+                 "result invalid",),
+                c, lambda_now=lam_now, thermal_buckling_factor=mu_buckle,
+                extrapolated=extrapolated,
+            )
+
+        if self.reduced is not None:
+            kappa, modes_r = self._reduced_modes(reduced_stiffness(props), field_)
+            m = cfg.reduced.flutter_modes
+            phi = modes_r[:, :m]
+            kappa_f = kappa[:m]
+            a_hat = phi.T @ self.reduced.a_hat @ phi
+            g_hat = None
+            if cfg.damping.enabled and cfg.damping.aerodynamic:
+                g_hat = self._reduced_g_hat(phi, float(c.mach))
+        else:
+            fa = flutter_analysis(model, field_)
+            kappa = fa.kappa
+            kappa_f, a_hat = fa.kappa, fa.a_hat
+            g_hat = None
+            if cfg.damping.enabled and cfg.damping.aerodynamic:
+                g_hat = modal_aero_damping(model, fa.modes, float(c.mach),
+                                           cfg.aero.speed_of_sound_m_s, cfg.aero.beta)
+        natural = model.omega_ref * np.sqrt(np.maximum(kappa[:N_REPORTED], 0.0)) / (2 * np.pi)
+
+        damping_ratios = None
+        if cfg.damping.enabled:
+            g = np.zeros_like(a_hat) if g_hat is None else g_hat
+            zeta = cfg.damping.structural_ratio
+            result = damped_boundary(kappa_f, a_hat, g, zeta, cfg.flutter.lambda_max)
+            s = damped_eigenvalues(kappa_f, a_hat, g, zeta, lam_now)
+            s = s[s.imag >= 0]
+            s = s[np.argsort(s.imag)][:N_REPORTED]
+            freqs = model.omega_ref * s.imag / (2 * np.pi)
+            damping_ratios = -s.real / np.maximum(np.abs(s), 1e-300)
+        else:
+            result = coalescence_boundary(kappa_f, a_hat, cfg.flutter.lambda_max,
+                                          cfg.flutter.imag_tolerance)
+            mu = np.linalg.eigvals(np.diag(kappa_f) + lam_now * a_hat)
+            mu = np.sort(mu)[:N_REPORTED]
+            freqs = model.omega_ref * np.sqrt(mu.astype(complex)).real / (2 * np.pi)
+        return self._report(c, result, lam_now, beta, freqs, natural, damping_ratios,
+                            mu_buckle, extrapolated, warnings)
+
+    def _reduced_modes(self, zone_q: NDArray, field_: LinearField) -> tuple[NDArray, NDArray]:
+        assert self.reduced is not None
+        kr = self.reduced.stiffness(zone_q)
+        if self.config.thermal.inplane_edges != "free":
+            kg = self.model.geometric_stiffness(self.model.thermal_inplane_forces(field_))
+            v = self.reduced.basis
+            kr = kr + (v.T @ (kg @ v)) / self.model.omega_ref**2
+        kappa, modes = np.linalg.eigh(kr)
+        if kappa[0] <= 1e-8 * abs(kappa[-1]):
+            raise SingularPanelError(
+                f"reduced stiffness not positive definite (lowest kappa {kappa[0]:.3g})"
+            )
+        return kappa, modes
+
+    def _reduced_g_hat(self, phi: NDArray, mach: float) -> NDArray:
+        assert self.reduced is not None
+        cfg = self.config
+        v = mach * cfg.aero.speed_of_sound_m_s
+        m2 = mach * mach
+        factor = (m2 - 2.0) / ((m2 - 1.0) * v) if cfg.aero.beta == "prandtl" else 1.0 / v
+        ca = phi.T @ self.reduced.c_aero @ phi
+        model = self.model
+        return (model.d_ref / model.length_m**3) * factor * ca / model.omega_ref
+
+    def _report(self, c: FlightCondition, result: FlutterResult, lam_now: float, beta: float,
+                freqs: NDArray, natural: NDArray, damping: NDArray | None, mu_buckle: float,
+                extrapolated: bool, warnings: list[str]) -> MonitorReport:
+        q = float(c.dynamic_pressure_pa)
+        reasons = list(warnings)
+        if result.found:
+            q_cr = self.model.q_from_lambda(result.lambda_cr, beta)
+        else:
+            q_cr = self.model.q_from_lambda(result.lambda_max, beta)
+            reasons.append(
+                f"no flutter below lambda = {result.lambda_max:g}; q_cr and the margin are "
+                "lower bounds"
+            )
+        if q > 0.0:
+            margin = q_cr / q - 1.0
+            eas = math.sqrt(q_cr / q) - 1.0
+        else:
+            margin = eas = math.inf
+        status = Status.WARN if warnings else Status.OK
+        if result.found and q >= q_cr:
+            status = Status.ERROR
+            reasons.insert(0, f"flutter: q = {q:.6g} Pa >= q_cr = {q_cr:.6g} Pa")
+        if q == 0.0:
+            # No margin can be expressed as a ratio; report the boundary only.
+            margin = eas = math.inf
+        return MonitorReport(
+            status,
+            tuple(reasons),
+            c,
+            margin=float(margin),
+            eas_margin=float(eas),
+            critical_dynamic_pressure_pa=float(q_cr),
+            lambda_now=float(lam_now),
+            lambda_cr=float(result.lambda_cr),
+            kappa_cr=float(result.kappa_cr),
+            frequencies_hz=np.asarray(freqs, dtype=float),
+            natural_frequencies_hz=np.asarray(natural, dtype=float),
+            damping_ratios=None if damping is None else np.asarray(damping, dtype=float),
+            coalescing_modes=result.modes,
+            thermal_buckling_factor=float(mu_buckle),
+            flutter_found=bool(result.found),
+            extrapolated=extrapolated,
+        )
+
+
+def _with_time(r: MonitorReport, dt: float) -> MonitorReport:
+    object.__setattr__(r, "compute_time_s", dt)
+    return r
