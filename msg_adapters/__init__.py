@@ -1,3 +1,45 @@
-"""Conversion between ROS messages and plain Python values; nothing else."""
+"""Conversion between ROS messages and plain Python values; nothing else.
 
-__all__: list[str] = []
+* :mod:`msg_adapters.inputs`: input message -> finite float (``std_msgs/Float64``,
+  ``sensor_msgs/Temperature`` in °C with its variance ignored).
+* :mod:`msg_adapters.outputs`: monitor report -> ``Float64``, ``Float64MultiArray``
+  and ``diagnostic_msgs`` messages.
+
+Invalid messages raise :class:`AdapterError`; no function here touches a ROS graph.
+"""
+
+from .inputs import (
+    INPUT_TYPES,
+    AdapterError,
+    float64_to_value,
+    input_message_class,
+    input_to_value,
+    temperature_to_celsius,
+)
+from .outputs import (
+    DiagnosticLevel,
+    diagnostic_array,
+    diagnostic_status,
+    float64_message,
+    frequencies_message,
+    key_values,
+    level_of_status,
+    report_values,
+)
+
+__all__ = [
+    "INPUT_TYPES",
+    "AdapterError",
+    "DiagnosticLevel",
+    "diagnostic_array",
+    "diagnostic_status",
+    "float64_message",
+    "float64_to_value",
+    "frequencies_message",
+    "input_message_class",
+    "input_to_value",
+    "key_values",
+    "level_of_status",
+    "report_values",
+    "temperature_to_celsius",
+]

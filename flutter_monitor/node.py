@@ -1,0 +1,687 @@
+"""ROS 2 node ``flutter_monitor``: a thin layer over :class:`~.monitor.FlutterMonitor`.
+
+Topics (relative names, so a namespace or remapping places one node per panel):
+
+* inputs (best-effort, depth 1, so reliable and best-effort publishers both match):
+  ``mach`` [-], ``dynamic_pressure`` [Pa], ``leading_edge_temperature`` and
+  ``trailing_edge_temperature`` [°C] (``std_msgs/Float64`` or, for the temperatures,
+  ``sensor_msgs/Temperature``, chosen by ``monitor.<input>_type``);
+* outputs (reliable): ``flutter/margin`` (q_cr/q - 1), ``flutter/critical_dynamic_pressure``
+  [Pa], ``flutter/frequencies`` and ``flutter/natural_frequencies`` [Hz], and ``/diagnostics``
+  (every ``monitor.diagnostics_period_s`` and at once on a change of level).
+
+Update policy: an arriving input marks the state dirty and triggers a guard condition, so
+that a burst of messages already waiting is taken first and one update uses the newest
+values of all four inputs. If the previous update started less than
+``1 / monitor.max_update_rate_hz`` ago, a one-shot timer defers the update to the earliest
+allowed time; otherwise it runs at once. DDS keeps only the newest sample per input, so no
+queue can build. No update runs unless all four inputs are present, valid and younger than
+``monitor.input_timeout_s``, and no non-finite number is ever published.
+
+Parameters: every model key is declared read-only as ``section.key``; the ``monitor.*``
+thresholds, timeout and rates can change at run time and invalid values are refused with
+the reason.
+"""
+
+from __future__ import annotations
+
+import argparse
+import array
+import dataclasses
+import math
+import sys
+import time
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
+from rclpy.context import Context
+from rclpy.exceptions import (
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    ParameterUninitializedException,
+)
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from msg_adapters import (
+    AdapterError,
+    DiagnosticLevel,
+    diagnostic_array,
+    diagnostic_status,
+    float64_message,
+    frequencies_message,
+    input_message_class,
+    input_to_value,
+    report_values,
+)
+
+from .config import (
+    ConfigError,
+    MonitorConfig,
+    NodeConfig,
+    PanelConfig,
+    config_from_parameters,
+    load_config,
+)
+from .monitor import FlightCondition, FlutterMonitor, MonitorReport, Status
+
+__all__ = [
+    "INPUTS",
+    "INPUT_QOS",
+    "OUTPUT_QOS",
+    "FlutterMonitorNode",
+    "default_config_path",
+    "main",
+]
+
+#: Input topic names (relative), in :class:`FlightCondition` order.
+INPUTS = ("mach", "dynamic_pressure", "leading_edge_temperature", "trailing_edge_temperature")
+
+#: Inputs: best effort takes both reliable and best-effort publishers; depth 1 keeps
+#: only the newest sample, so bursts coalesce in DDS and never queue.
+INPUT_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.BEST_EFFORT,
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    durability=DurabilityPolicy.VOLATILE,
+)
+#: Outputs: reliable, so ``ros2 topic echo`` shows them with no flags.
+OUTPUT_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.RELIABLE,
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
+#: ``monitor.*`` keys that may change at run time: (description, low, high).
+RUNTIME_PARAMETERS: dict[str, tuple[str, float, float]] = {
+    "margin_warn_threshold": (
+        "WARN when the margin q_cr/q - 1 is below this [-] (0.32 in q is 15% in EAS)",
+        0.0,
+        1000.0,
+    ),
+    "input_timeout_s": ("an input older than this is STALE [s]", 1e-3, 3600.0),
+    "max_update_rate_hz": ("upper limit on the update rate [Hz]", 0.1, 10000.0),
+    "diagnostics_period_s": ("period of /diagnostics [s]", 1e-2, 3600.0),
+}
+
+_UNITS = {
+    "_m": "m",
+    "_pa": "Pa",
+    "_c": "°C",
+    "_deg": "deg",
+    "_s": "s",
+    "_hz": "Hz",
+    "_kg_m3": "kg/m³",
+    "_per_c": "1/°C",
+    "_m_s": "m/s",
+}
+
+
+def default_config_path() -> Path:
+    """The installed ``share/flutter_monitor/config/flutter_monitor.yaml``, else the repo's."""
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        p = Path(get_package_share_directory("flutter_monitor")) / "config" / "flutter_monitor.yaml"
+        if p.is_file():
+            return p
+    except Exception:  # noqa: BLE001 - not installed with colcon: fall back to the repo
+        pass
+    return Path(__file__).resolve().parents[1] / "config" / "flutter_monitor.yaml"
+
+
+# --------------------------------------------------------------------------- parameters
+def _ros_type(value: Any, annotation: str) -> int:
+    """ROS parameter type for a config field value (or its annotation when ``None``)."""
+    if value is None:
+        if "tuple" in annotation:
+            return ParameterType.PARAMETER_DOUBLE_ARRAY
+        if "float" in annotation:
+            return ParameterType.PARAMETER_DOUBLE
+        if "int" in annotation:
+            return ParameterType.PARAMETER_INTEGER
+        return ParameterType.PARAMETER_STRING
+    if isinstance(value, bool):
+        return ParameterType.PARAMETER_BOOL
+    if isinstance(value, int):
+        return ParameterType.PARAMETER_INTEGER
+    if isinstance(value, float):
+        return ParameterType.PARAMETER_DOUBLE
+    if isinstance(value, (tuple, list)):
+        return ParameterType.PARAMETER_DOUBLE_ARRAY
+    return ParameterType.PARAMETER_STRING
+
+
+def _ros_value(value: Any) -> Any:
+    if isinstance(value, (tuple, list)):
+        return [float(v) for v in value]
+    return value
+
+
+def _unit(key: str) -> str:
+    for suffix in sorted(_UNITS, key=len, reverse=True):
+        if key.endswith(suffix):
+            return f" [{_UNITS[suffix]}]"
+    return ""
+
+
+@dataclass(frozen=True)
+class _Spec:
+    name: str
+    value: Any  # ROS value, or None for an unset optional
+    type_: int
+    descriptor: ParameterDescriptor
+
+
+def _parameter_specs(cfg: MonitorConfig) -> list[_Spec]:
+    """One spec per ``section.key`` of the panel (read-only) and of ``monitor``."""
+    specs: list[_Spec] = []
+    sections = [(f.name, getattr(cfg.panel, f.name)) for f in fields(PanelConfig)]
+    sections.append(("monitor", cfg.node))
+    for section, obj in sections:
+        for f in fields(obj):
+            name = f"{section}.{f.name}"
+            value = getattr(obj, f.name)
+            type_ = _ros_type(value, str(f.type))
+            runtime = section == "monitor" and f.name in RUNTIME_PARAMETERS
+            desc = ParameterDescriptor(name=name, type=type_, read_only=not runtime)
+            if runtime:
+                text, lo, hi = RUNTIME_PARAMETERS[f.name]
+                desc.description = text
+                desc.floating_point_range = [
+                    FloatingPointRange(from_value=lo, to_value=hi, step=0.0)
+                ]
+            elif section == "monitor":
+                desc.description = f"{name}: input message type (read-only; restart to change)"
+            else:
+                desc.description = f"{name}{_unit(f.name)}: model parameter (read-only; restart)"
+            specs.append(_Spec(name, None if value is None else _ros_value(value), type_, desc))
+    return specs
+
+
+def _coerce_override(p: Parameter, type_: int) -> Parameter | None:
+    """An integer where a double is expected (``2000`` for ``2000.0``) becomes a double."""
+    v = p.value
+    if type_ == ParameterType.PARAMETER_DOUBLE and p.type_ == Parameter.Type.INTEGER:
+        return Parameter(p.name, Parameter.Type.DOUBLE, float(v))
+    if type_ == ParameterType.PARAMETER_DOUBLE_ARRAY and p.type_ == Parameter.Type.INTEGER_ARRAY:
+        return Parameter(p.name, Parameter.Type.DOUBLE_ARRAY, [float(x) for x in v])
+    if (
+        type_ == ParameterType.PARAMETER_INTEGER
+        and p.type_ == Parameter.Type.DOUBLE
+        and float(v).is_integer()
+    ):
+        return Parameter(p.name, Parameter.Type.INTEGER, int(v))
+    return None
+
+
+# --------------------------------------------------------------------------- inputs
+@dataclass
+class _Input:
+    """Latest state of one input topic (times are ``time.monotonic()`` seconds)."""
+
+    type_name: str
+    value: float | None = None
+    error: str | None = None
+    stamp: float = -math.inf
+    received: int = 0
+    rejected: int = 0
+
+
+class FlutterMonitorNode(Node):
+    """The ``flutter_monitor`` node.
+
+    Parameters
+    ----------
+    config : the loaded configuration; it provides the parameter defaults, which
+        ``--params-file`` / ``-p`` overrides may replace. ``None`` loads
+        :func:`default_config_path`.
+    monitor : an already-built engine for ``config.panel`` (tests); else built here.
+    context : the rclpy context (tests use a private one).
+    node_name, namespace, **node_kwargs : passed to :class:`rclpy.node.Node`.
+
+    Raises :class:`~flutter_monitor.config.ConfigError` for an invalid configuration.
+    """
+
+    def __init__(
+        self,
+        config: MonitorConfig | None = None,
+        *,
+        monitor: FlutterMonitor | None = None,
+        context: Context | None = None,
+        node_name: str = "flutter_monitor",
+        namespace: str | None = None,
+        **node_kwargs: Any,
+    ) -> None:
+        super().__init__(node_name, context=context, namespace=namespace, **node_kwargs)
+        try:
+            self._setup(config, monitor)
+        except BaseException:
+            self.destroy_node()
+            raise
+
+    # ------------------------------------------------------------------ set-up
+    def _setup(self, config: MonitorConfig | None, monitor: FlutterMonitor | None) -> None:
+        if config is None:
+            config = load_config(default_config_path(), node_name=self.get_name())
+        self._specs = {s.name: s for s in _parameter_specs(config)}
+        cfg = self._declare_and_read(config)
+        self.config = cfg
+        self._ncfg: NodeConfig = cfg.node
+        log = self.get_logger()
+
+        if monitor is None:
+            monitor = FlutterMonitor.from_config(cfg.panel)
+            log.info(
+                f"precomputed FE matrices and reduced basis in {monitor.precompute_time_s:.3f} s"
+            )
+        else:
+            log.info(f"prebuilt monitor (its precompute took {monitor.precompute_time_s:.3f} s)")
+        self.monitor = monitor
+
+        self._inputs = {
+            "mach": _Input(cfg.node.mach_type),
+            "dynamic_pressure": _Input(cfg.node.dynamic_pressure_type),
+            "leading_edge_temperature": _Input(cfg.node.leading_edge_temperature_type),
+            "trailing_edge_temperature": _Input(cfg.node.trailing_edge_temperature_type),
+        }
+        self.last_report: MonitorReport | None = None
+        self.counts = {
+            "inputs_received": 0,
+            "inputs_rejected": 0,
+            "updates": 0,
+            "updates_deferred": 0,
+            "updates_blocked": 0,
+            "margins_published": 0,
+            "outputs_withheld": 0,
+        }
+        self._dirty = False
+        self._guard_armed = False
+        self._deferred_armed = False
+        self._last_update = -math.inf
+        self._published_level: DiagnosticLevel | None = None
+
+        self._pub_margin = self.create_publisher(
+            type(float64_message(0.0)), "flutter/margin", OUTPUT_QOS
+        )
+        float_type = type(float64_message(0.0))
+        array_type = type(frequencies_message([0.0]))
+        self._pub_qcr = self.create_publisher(
+            float_type, "flutter/critical_dynamic_pressure", OUTPUT_QOS
+        )
+        self._pub_freq = self.create_publisher(array_type, "flutter/frequencies", OUTPUT_QOS)
+        self._pub_nat = self.create_publisher(array_type, "flutter/natural_frequencies", OUTPUT_QOS)
+        diag_type = type(diagnostic_array([]))
+        self._pub_diag = self.create_publisher(diag_type, "/diagnostics", OUTPUT_QOS)
+
+        self._guard = self.create_guard_condition(self._on_guard)
+        self._deferred = self.create_timer(1.0, self._on_deferred, autostart=False)
+        self._diag_timer = self.create_timer(self._ncfg.diagnostics_period_s, self._on_diag_timer)
+        self._watchdog = self.create_timer(self._watchdog_period(), self._refresh_level)
+
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_post_set_parameters_callback(self._after_set_parameters)
+
+        for name, inp in self._inputs.items():
+            cls = input_message_class(inp.type_name)
+            self.create_subscription(
+                cls, name, lambda msg, n=name: self._on_input(n, msg), INPUT_QOS
+            )
+        log.info(
+            f"subscribed to {', '.join(INPUTS)}; rate limit {self._ncfg.max_update_rate_hz:g} Hz, "
+            f"input timeout {self._ncfg.input_timeout_s:g} s"
+        )
+
+    def _declare_and_read(self, config: MonitorConfig) -> MonitorConfig:
+        overrides = getattr(self, "_parameter_overrides", None)
+        if isinstance(overrides, dict):
+            for name, p in list(overrides.items()):
+                spec = self._specs.get(name)
+                if spec is not None:
+                    fixed = _coerce_override(p, spec.type_)
+                    if fixed is not None:
+                        overrides[name] = fixed
+        for spec in self._specs.values():
+            default = Parameter.Type(spec.type_) if spec.value is None else spec.value
+            try:
+                self.declare_parameter(spec.name, default, spec.descriptor)
+            except InvalidParameterTypeException as exc:
+                raise ConfigError(
+                    f"{spec.name}: wrong type ({exc}); allowed: "
+                    f"{Parameter.Type(spec.type_).name.lower()}"
+                ) from None
+            except InvalidParameterValueException as exc:
+                raise ConfigError(f"{spec.name}: {exc}") from None
+        flat: dict[str, Any] = {}
+        for name in self._specs:
+            try:
+                value = self.get_parameter(name).value
+            except ParameterUninitializedException:
+                continue
+            if value is None:
+                continue
+            if isinstance(value, array.array):
+                value = list(value)
+            flat[name] = value
+        return config_from_parameters(flat)
+
+    def _watchdog_period(self) -> float:
+        return min(max(self._ncfg.input_timeout_s / 5.0, 0.01), 0.25)
+
+    # ------------------------------------------------------------------ parameters
+    def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        updates: dict[str, Any] = {}
+        for p in params:
+            section, _, key = p.name.partition(".")
+            if p.name in self._specs:
+                if not (section == "monitor" and key in RUNTIME_PARAMETERS):
+                    return SetParametersResult(
+                        successful=False,
+                        reason=f"{p.name}: read-only model parameter; restart to change it",
+                    )
+                updates[key] = p.value
+        if not updates:
+            return SetParametersResult(successful=True)
+        try:
+            dataclasses.replace(self._ncfg, **updates)
+        except (ConfigError, TypeError, ValueError) as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+    def _after_set_parameters(self, params: list[Parameter]) -> None:
+        updates = {
+            p.name.partition(".")[2]: p.value
+            for p in params
+            if p.name.startswith("monitor.") and p.name.partition(".")[2] in RUNTIME_PARAMETERS
+        }
+        if not updates:
+            return
+        old = self._ncfg
+        self._ncfg = dataclasses.replace(old, **updates)
+        if self._ncfg.diagnostics_period_s != old.diagnostics_period_s:
+            self._diag_timer.timer_period_ns = int(self._ncfg.diagnostics_period_s * 1e9)
+            self._diag_timer.reset()
+        if self._ncfg.input_timeout_s != old.input_timeout_s:
+            self._watchdog.timer_period_ns = int(self._watchdog_period() * 1e9)
+            self._watchdog.reset()
+        self.get_logger().info(
+            "run-time parameters: " + ", ".join(f"monitor.{k}={v!r}" for k, v in updates.items())
+        )
+        self._refresh_level()
+
+    # ------------------------------------------------------------------ update policy
+    def _on_input(self, name: str, msg: Any) -> None:
+        inp = self._inputs[name]
+        inp.received += 1
+        self.counts["inputs_received"] += 1
+        try:
+            inp.value = input_to_value(msg, inp.type_name)
+            inp.error = None
+        except AdapterError as exc:
+            inp.value = None
+            inp.error = str(exc)
+            inp.rejected += 1
+            self.counts["inputs_rejected"] += 1
+        inp.stamp = time.monotonic()
+        self._dirty = True
+        if not self._guard_armed:
+            self._guard_armed = True
+            self._guard.trigger()
+
+    def _on_guard(self) -> None:
+        self._guard_armed = False
+        self._try_update()
+
+    def _on_deferred(self) -> None:
+        self._deferred.cancel()
+        self._deferred_armed = False
+        self._try_update()
+
+    def _try_update(self) -> None:
+        if not self._dirty:
+            return
+        now = time.monotonic()
+        due = self._last_update + 1.0 / self._ncfg.max_update_rate_hz
+        if now < due:
+            if not self._deferred_armed:
+                self._deferred_armed = True
+                self.counts["updates_deferred"] += 1
+                self._deferred.timer_period_ns = max(int((due - now) * 1e9), 1)
+                self._deferred.reset()
+            return
+        self._dirty = False
+        self._update(now)
+
+    def _input_problems(self, now: float) -> tuple[list[str], list[str]]:
+        """(errors, stale-or-missing) descriptions of the inputs at ``now``."""
+        errors, stale = [], []
+        timeout = self._ncfg.input_timeout_s
+        for name, inp in self._inputs.items():
+            age = now - inp.stamp
+            if inp.received == 0:
+                stale.append(f"{name}: no message yet")
+            elif age > timeout:
+                stale.append(f"{name}: last message {age:.3g} s ago (timeout {timeout:g} s)")
+            elif inp.error is not None:
+                errors.append(f"{name}: {inp.error}")
+        return errors, stale
+
+    def _update(self, now: float) -> None:
+        errors, stale = self._input_problems(now)
+        if errors or stale:
+            self.counts["updates_blocked"] += 1
+            self._refresh_level()
+            return
+        v = {n: self._inputs[n].value for n in INPUTS}
+        cond = FlightCondition(
+            mach=v["mach"],
+            dynamic_pressure_pa=v["dynamic_pressure"],
+            t_leading_c=v["leading_edge_temperature"],
+            t_trailing_c=v["trailing_edge_temperature"],
+        )
+        self._last_update = now
+        report = self.monitor.update(cond)
+        self.counts["updates"] += 1
+        self.last_report = report
+        self._publish_report(report)
+        self._refresh_level()
+
+    def _publish_report(self, r: MonitorReport) -> None:
+        flutter = r.status is Status.ERROR and r.flutter_found and r.margin < 0.0
+        if not (r.valid or flutter):
+            self.counts["outputs_withheld"] += 1
+            return
+        try:
+            margin = float64_message(r.margin)
+        except AdapterError:
+            margin = None
+            self.counts["outputs_withheld"] += 1
+        if margin is not None:
+            self._pub_margin.publish(margin)
+            self.counts["margins_published"] += 1
+        for pub, make, value in (
+            (self._pub_qcr, float64_message, r.critical_dynamic_pressure_pa),
+            (self._pub_freq, frequencies_message, r.frequencies_hz),
+            (self._pub_nat, frequencies_message, r.natural_frequencies_hz),
+        ):
+            try:
+                pub.publish(make(value))
+            except AdapterError:
+                self.counts["outputs_withheld"] += 1
+
+    # ------------------------------------------------------------------ diagnostics
+    def diagnostic_level(self, now: float | None = None) -> tuple[DiagnosticLevel, str]:
+        """The current level and its one-line message."""
+        now = time.monotonic() if now is None else now
+        errors, stale = self._input_problems(now)
+        if errors:
+            return DiagnosticLevel.ERROR, "invalid input: " + "; ".join(errors)
+        if stale:
+            return DiagnosticLevel.STALE, "stale input: " + "; ".join(stale)
+        r = self.last_report
+        if r is None:
+            return DiagnosticLevel.STALE, "waiting for the first update"
+        if r.status is Status.ERROR:
+            return DiagnosticLevel.ERROR, "; ".join(r.reasons) or "error"
+        warn = list(r.reasons) if r.status is Status.WARN else []
+        thr = self._ncfg.margin_warn_threshold
+        if r.margin < thr:
+            warn.insert(0, f"margin {r.margin:.4g} below threshold {thr:g}")
+        summary = f"margin {r.margin:.4g}, q_cr {r.critical_dynamic_pressure_pa:.6g} Pa" + (
+            "" if r.flutter_found else " (lower bound: no flutter below lambda_max)"
+        )
+        if warn:
+            return DiagnosticLevel.WARN, "; ".join(warn) + f" ({summary})"
+        return DiagnosticLevel.OK, summary
+
+    def _diagnostic_values(self, now: float) -> dict[str, Any]:
+        values: dict[str, Any] = {}
+        if self.last_report is not None:
+            values.update(report_values(self.last_report))
+        for name, inp in self._inputs.items():
+            age = now - inp.stamp
+            values[f"input.{name}"] = inp.value if inp.error is None else f"invalid: {inp.error}"
+            values[f"input.{name}.age_s"] = round(age, 6) if math.isfinite(age) else "never"
+        values["margin_warn_threshold"] = self._ncfg.margin_warn_threshold
+        values["max_update_rate_hz"] = self._ncfg.max_update_rate_hz
+        values["input_timeout_s"] = self._ncfg.input_timeout_s
+        values.update(self.counts)
+        return values
+
+    def publish_diagnostics(self) -> DiagnosticLevel:
+        """Publish ``/diagnostics`` now; returns the level published."""
+        now = time.monotonic()
+        level, message = self.diagnostic_level(now)
+        status = diagnostic_status(
+            level,
+            name=f"{self.get_fully_qualified_name()}: panel flutter margin",
+            message=message,
+            values=self._diagnostic_values(now),
+            hardware_id="panel",
+        )
+        self._pub_diag.publish(diagnostic_array([status], self.get_clock().now().to_msg()))
+        if level != self._published_level:
+            log = self.get_logger()
+            text = f"diagnostics level {level.name}: {message}"
+            if level in (DiagnosticLevel.OK,):
+                log.info(text)
+            else:
+                log.warning(text)
+        self._published_level = level
+        return level
+
+    def _on_diag_timer(self) -> None:
+        self.publish_diagnostics()
+
+    def _refresh_level(self) -> None:
+        level, _ = self.diagnostic_level()
+        if level != self._published_level:
+            self.publish_diagnostics()
+
+
+# --------------------------------------------------------------------------- main
+def _ros_option(ros_args: list[str], names: tuple[str, ...]) -> list[str]:
+    """Values following any of ``names`` in the ROS arguments."""
+    out = []
+    for i, tok in enumerate(ros_args[:-1]):
+        if tok in names:
+            out.append(ros_args[i + 1])
+    return out
+
+
+def _split_ros_args(args: list[str]) -> tuple[list[str], list[str]]:
+    """(user args, ROS args) — ROS args lie between ``--ros-args`` and ``--``."""
+    user: list[str] = []
+    ros: list[str] = []
+    inside = False
+    for tok in args:
+        if tok == "--ros-args":
+            inside = True
+        elif inside and tok == "--":
+            inside = False
+        elif inside:
+            ros.append(tok)
+        else:
+            user.append(tok)
+    return user, ros
+
+
+def _node_name_from_remaps(ros_args: list[str]) -> str:
+    name = "flutter_monitor"
+    for rule in _ros_option(ros_args, ("-r", "--remap")):
+        if rule.startswith("__node:=") or rule.startswith("__name:="):
+            name = rule.split(":=", 1)[1]
+    return name
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the node until SIGINT/SIGTERM; returns the exit code (0 clean, 2 bad config).
+
+    ``argv`` excludes the program name; ROS arguments follow ``--ros-args``
+    (e.g. ``--ros-args --params-file config/flutter_monitor.yaml``). ``--config PATH``
+    is a shortcut for the same file.
+    """
+    args = sys.argv[1:] if argv is None else list(argv)
+    user, ros = _split_ros_args(args)
+    parser = argparse.ArgumentParser(
+        prog="flutter_monitor_node", description="On-line panel flutter margin monitor (ROS 2)."
+    )
+    parser.add_argument("--config", type=Path, help="ROS-parameters YAML file (the model)")
+    opts = parser.parse_args(user)
+    node_name = _node_name_from_remaps(ros)
+    params_files = _ros_option(ros, ("--params-file",))
+    path = opts.config or (Path(params_files[-1]) if params_files else default_config_path())
+    try:
+        config = load_config(path, node_name=node_name)
+    except ConfigError as exc:
+        print(f"flutter_monitor_node: configuration error: {exc}", file=sys.stderr)
+        return 2
+
+    rcl_args = ["flutter_monitor_node"] + (["--ros-args", *ros] if ros else [])
+    try:
+        rclpy.init(args=rcl_args)
+    except Exception as exc:  # noqa: BLE001 - rcl argument/params-file errors
+        print(f"flutter_monitor_node: cannot start ROS: {_first_line(exc)}", file=sys.stderr)
+        return 2
+    node: FlutterMonitorNode | None = None
+    code = 0
+    try:
+        node = FlutterMonitorNode(config)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ConfigError as exc:
+        print(f"flutter_monitor_node: configuration error: {exc}", file=sys.stderr)
+        code = 2
+    except Exception as exc:  # noqa: BLE001
+        if rclpy.ok():
+            print(f"flutter_monitor_node: error: {_first_line(exc)}", file=sys.stderr)
+            code = 1
+        # else: a signal shut the context down during start-up: a clean exit
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0] if text else ''}"
+
+
+if __name__ == "__main__":
+    sys.exit(main())

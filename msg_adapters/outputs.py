@@ -1,0 +1,144 @@
+"""Monitor reports -> output messages (``std_msgs`` and ``diagnostic_msgs``).
+
+Pure functions: they build messages and never publish. Non-finite numbers are
+refused with :class:`~msg_adapters.inputs.AdapterError`, so a NaN or inf never
+reaches a margin topic as a number.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
+
+from .inputs import AdapterError
+
+__all__ = [
+    "DiagnosticLevel",
+    "diagnostic_array",
+    "diagnostic_status",
+    "float64_message",
+    "frequencies_message",
+    "key_values",
+    "level_of_status",
+    "report_values",
+]
+
+
+class DiagnosticLevel(enum.IntEnum):
+    """``diagnostic_msgs/DiagnosticStatus`` levels."""
+
+    OK = 0
+    WARN = 1
+    ERROR = 2
+    STALE = 3
+
+
+def level_of_status(status: DiagnosticStatus) -> DiagnosticLevel:
+    """The :class:`DiagnosticLevel` of a received ``DiagnosticStatus`` (its ``level`` byte)."""
+    raw = status.level
+    value = raw[0] if isinstance(raw, (bytes, bytearray)) else int(raw)
+    return DiagnosticLevel(value)
+
+
+def float64_message(value: float) -> Float64:
+    """A ``std_msgs/Float64``; raises :class:`AdapterError` unless ``value`` is finite."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise AdapterError(f"output value {value!r} is not a number")
+    x = float(value)
+    if not math.isfinite(x):
+        raise AdapterError(f"output value {x!r} is not finite; not published")
+    return Float64(data=x)
+
+
+def frequencies_message(frequencies_hz: Iterable[float], label: str = "mode") -> Float64MultiArray:
+    """Frequencies [Hz] as a 1-D ``Float64MultiArray`` whose dimension is labelled ``label``.
+
+    Raises :class:`AdapterError` when any value is non-finite or the input is not 1-D.
+    """
+    try:
+        data = [float(v) for v in frequencies_hz]
+    except (TypeError, ValueError) as exc:
+        raise AdapterError(f"frequencies: not a 1-D sequence of numbers ({exc})") from None
+    if not data:
+        raise AdapterError("frequencies: empty")
+    if not all(math.isfinite(v) for v in data):
+        raise AdapterError(f"frequencies: {data!r} contains non-finite values; not published")
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label=label, size=len(data), stride=len(data))]
+    msg.layout.data_offset = 0
+    msg.data = data
+    return msg
+
+
+def _fmt(v: Any) -> str:
+    if v is None:
+        return "none"
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, (tuple, list)):
+        return ",".join(_fmt(x) for x in v)
+    return str(v)
+
+
+def key_values(values: Mapping[str, Any]) -> list[KeyValue]:
+    """``KeyValue`` list; floats are written with ``repr`` (round-trip exact)."""
+    return [KeyValue(key=str(k), value=_fmt(v)) for k, v in values.items()]
+
+
+def report_values(report: Any) -> dict[str, Any]:
+    """The diagnostic key/values of a :class:`~flutter_monitor.monitor.MonitorReport`.
+
+    Units are in the key names: Pa, °C (``_c``), s, Hz.
+    """
+    c = report.condition
+    modes = report.coalescing_modes
+    return {
+        "mach": c.mach,
+        "dynamic_pressure_pa": c.dynamic_pressure_pa,
+        "leading_edge_temperature_c": c.t_leading_c,
+        "trailing_edge_temperature_c": c.t_trailing_c,
+        "status": report.status.value,
+        "lambda": report.lambda_now,
+        "lambda_cr": report.lambda_cr,
+        "critical_dynamic_pressure_pa": report.critical_dynamic_pressure_pa,
+        "margin": report.margin,
+        "eas_margin": report.eas_margin,
+        "flutter_found": report.flutter_found,
+        "coalescing_modes": "none" if modes is None else f"{modes[0]}-{modes[1]}",
+        "thermal_buckling_factor": report.thermal_buckling_factor,
+        "extrapolated": report.extrapolated,
+        "compute_time_s": report.compute_time_s,
+    }
+
+
+def diagnostic_status(
+    level: DiagnosticLevel,
+    name: str,
+    message: str,
+    values: Mapping[str, Any] | Sequence[KeyValue] = (),
+    hardware_id: str = "",
+) -> DiagnosticStatus:
+    """One ``DiagnosticStatus``; ``values`` is a mapping (formatted) or ready ``KeyValue``s."""
+    st = DiagnosticStatus()
+    st.level = bytes([int(DiagnosticLevel(level))])
+    st.name = name
+    st.message = message
+    st.hardware_id = hardware_id
+    st.values = key_values(values) if isinstance(values, Mapping) else list(values)
+    return st
+
+
+def diagnostic_array(statuses: Iterable[DiagnosticStatus], stamp: Any = None) -> DiagnosticArray:
+    """A ``DiagnosticArray``; ``stamp`` is a ``builtin_interfaces/Time`` (or None)."""
+    arr = DiagnosticArray()
+    if stamp is not None:
+        arr.header.stamp = stamp
+    arr.status = list(statuses)
+    return arr
