@@ -3,8 +3,8 @@
 * :func:`natural_modes`: the lowest structural modes at a temperature field,
   by shift-invert Lanczos on the sparse ``(K + K_G, M)`` pair.
 * :func:`flutter_analysis`: the flutter boundary in the basis of
-  ``flutter.n_modes`` such modes (converged modal truncation, see tests),
-  searched with :mod:`flutter_monitor.flutter`.
+  ``flutter.n_modes`` such modes enriched by two Krylov blocks
+  ``(K^-1 A)^j Phi``, searched with :mod:`flutter_monitor.flutter`.
 
 This is the reference ("full") path; the online monitor's reduced path is
 checked against it.
@@ -28,7 +28,10 @@ __all__ = [
     "SingularPanelError",
     "beta_of_mach",
     "flutter_analysis",
+    "krylov_vectors",
+    "m_orthonormalize",
     "modal_aero",
+    "orthonormal_ritz",
     "natural_modes",
     "thermal_buckling_factor",
 ]
@@ -118,33 +121,86 @@ def thermal_buckling_factor(model: PanelModel, field: TemperatureField) -> float
     return 1.0 / nu if nu > 0 else float("inf")
 
 
+def m_orthonormalize(mass: sp.spmatrix, vectors: NDArray, drop: float = 1e-10) -> NDArray:
+    """M-orthonormal basis of ``span(vectors)`` ``(n, r')``.
+
+    Columns are scaled to unit M-norm; directions of the Gram matrix below
+    ``drop`` times its largest eigenvalue (numerically dependent) are dropped;
+    a second Cholesky pass restores orthonormality to round-off.
+    """
+    norms = np.sqrt(np.einsum("ij,ij->j", vectors, mass @ vectors))
+    x = vectors / norms
+    gram = x.T @ (mass @ x)
+    w, u = np.linalg.eigh(0.5 * (gram + gram.T))
+    keep = w > drop * w.max()
+    v = x @ (u[:, keep] / np.sqrt(w[keep]))
+    g2 = v.T @ (mass @ v)
+    chol = np.linalg.cholesky(0.5 * (g2 + g2.T))
+    return np.linalg.solve(chol, v.T).T
+
+
+def orthonormal_ritz(model: PanelModel, k: sp.csr_matrix, vectors: NDArray
+                     ) -> tuple[NDArray, NDArray]:
+    """M-orthonormal, K-diagonal basis of ``span(vectors)``: Ritz values (kappa) and vectors."""
+    v = m_orthonormalize(model.mass, vectors)
+    kr = v.T @ (k @ v) / model.omega_ref**2
+    kappa, psi = np.linalg.eigh(0.5 * (kr + kr.T))
+    return kappa, v @ psi
+
+
+def krylov_vectors(k_lu: spla.SuperLU, a: sp.csr_matrix, start: NDArray, levels: int
+                   ) -> list[NDArray]:
+    """``[start, K^-1 A start, (K^-1 A)^2 start, ...]`` (``levels`` products)."""
+    out = [start]
+    x = start
+    for _ in range(levels):
+        x = k_lu.solve(np.asarray(a @ x))
+        out.append(x)
+    return out
+
+
 @dataclass(frozen=True)
 class FlutterAnalysis:
     """Full-order result at one temperature field.
 
     ``kappa`` and ``natural_frequencies_hz`` are the lowest structural modes;
-    ``flutter`` is the undamped coalescence boundary in lambda.
+    ``flutter`` is the undamped coalescence boundary in lambda, searched in the
+    basis ``modes`` (Ritz values ``kappa_basis``, modal aero matrix ``a_hat``).
     """
 
     kappa: NDArray
     natural_frequencies_hz: NDArray
     flutter: FlutterResult
+    kappa_basis: NDArray
     modes: NDArray
     a_hat: NDArray
 
     def aeroelastic_kappa(self, lam: float) -> NDArray:
         """Eigenvalues ``mu`` of the aeroelastic problem at ``lam``, sorted, ``(n,)``."""
-        return aeroelastic_eigenvalues(self.kappa, self.a_hat, lam)
+        return aeroelastic_eigenvalues(self.kappa_basis, self.a_hat, lam)
 
 
 def flutter_analysis(
-    model: PanelModel, field: TemperatureField, n_modes: int | None = None
+    model: PanelModel, field: TemperatureField, n_modes: int | None = None, levels: int = 2
 ) -> FlutterAnalysis:
-    """Natural frequencies and undamped flutter boundary at ``field`` (full-order path)."""
+    """Natural frequencies and undamped flutter boundary at ``field`` (full-order path).
+
+    The flutter basis is the lowest ``n_modes`` structural modes enriched with
+    ``levels`` Krylov blocks ``(K^-1 A)^j Phi``: the static response to the
+    aerodynamic loads of the low modes, which carries the contribution of all
+    higher modes. It converges far faster than modal truncation (see tests).
+    """
     cfg = model.config.flutter
     n = cfg.n_modes if n_modes is None else n_modes
+    k = effective_stiffness(model, field)
     kappa, modes = natural_modes(model, field, n)
-    a_hat = modal_aero(model, modes)
-    result = coalescence_boundary(kappa, a_hat, cfg.lambda_max, cfg.imag_tolerance)
+    if levels > 0:
+        lu = spla.splu(k.tocsc())
+        basis = np.hstack(krylov_vectors(lu, model.aero, modes, levels))
+        kappa_b, modes_b = orthonormal_ritz(model, k, basis)
+    else:
+        kappa_b, modes_b = kappa, modes
+    a_hat = modal_aero(model, modes_b)
+    result = coalescence_boundary(kappa_b, a_hat, cfg.lambda_max, cfg.imag_tolerance)
     freqs = model.omega_ref * np.sqrt(kappa) / (2.0 * np.pi)
-    return FlutterAnalysis(kappa, freqs, result, modes, a_hat)
+    return FlutterAnalysis(kappa, freqs, result, kappa_b, modes_b, a_hat)

@@ -221,14 +221,17 @@ class ReducedConfig:
 
     Temperatures [°C]: the basis is trained on uniform fields from ``t_min_c`` to
     ``t_max_c`` and leading-trailing differences up to ``gradient_max_c``.
-    ``flutter_modes``: structural modes of the reduced model kept in the flutter solve.
+    ``flutter_modes``: lowest modes of the reduced model whose Krylov enrichment forms the
+    online flutter basis (of twice that size); ``snapshot_modes``: structural modes per
+    training field; ``max_size``: largest reduced basis.
     """
 
     t_min_c: float = -100.0
     t_max_c: float = 500.0
     gradient_max_c: float = 250.0
-    flutter_modes: int = 12
-    snapshot_modes: int = 24
+    flutter_modes: int = 4
+    snapshot_modes: int = 12
+    max_size: int = 24
 
     def __post_init__(self) -> None:
         for n in ("t_min_c", "t_max_c"):
@@ -243,7 +246,11 @@ class ReducedConfig:
             "gradient_max_c",
             _finite("reduced.gradient_max_c", self.gradient_max_c, nonneg=True),
         )
-        for n, lo, hi in (("flutter_modes", 4, 40), ("snapshot_modes", 6, 80)):
+        for n, lo, hi in (
+            ("flutter_modes", 2, 20),
+            ("snapshot_modes", 6, 80),
+            ("max_size", 12, 200),
+        ):
             v = getattr(self, n)
             if isinstance(v, bool) or int(v) != v or not lo <= int(v) <= hi:
                 raise ConfigError(f"reduced.{n}: {v!r} must be an integer from {lo} to {hi}")

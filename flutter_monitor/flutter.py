@@ -35,10 +35,12 @@ is where the largest growth rate ``Re s`` crosses zero.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg.lapack import dgeev as _dgeev
 from scipy.optimize import brentq
 
 __all__ = [
@@ -88,31 +90,28 @@ def aeroelastic_eigenvalues(kappa: NDArray, a_hat: NDArray, lam: NDArray | float
 def two_mode_estimate(kappa: NDArray, a_hat: NDArray) -> float:
     """Smallest two-mode coalescence ``lambda`` over all mode pairs (``inf`` if none).
 
-    For modes ``i, j`` the 2x2 problem coalesces where
-    ``((k_j - k_i) + lam (a_jj - a_ii))^2 + 4 lam^2 a_ij a_ji = 0``.
+    For modes ``i, j`` with coupling product ``p = a_ij a_ji < 0`` the 2x2 problem
+    (diagonal aerodynamic terms neglected) coalesces at
+    ``lambda = |kappa_j - kappa_i| / (2 sqrt(-p))``.
     """
-    k = np.asarray(kappa)
-    dk = k[None, :] - k[:, None]
-    dd = np.diag(a_hat)[None, :] - np.diag(a_hat)[:, None]
     p = a_hat * a_hat.T
-    # (dk + lam dd)^2 + 4 lam^2 p = 0 -> (dd^2 + 4p) lam^2 + 2 dk dd lam + dk^2 = 0
-    qa = dd * dd + 4.0 * p
-    qb = 2.0 * dk * dd
-    qc = dk * dk
-    with np.errstate(invalid="ignore", divide="ignore"):
-        disc = qb * qb - 4.0 * qa * qc
-        r1 = (-qb + np.sqrt(disc)) / (2.0 * qa)
-        r2 = (-qb - np.sqrt(disc)) / (2.0 * qa)
-    roots = np.concatenate([r1.ravel(), r2.ravel()])
-    iu = np.triu(np.ones_like(p, dtype=bool), 1).ravel()
-    roots = np.concatenate([r1.ravel()[iu], r2.ravel()[iu]])
-    roots = roots[np.isfinite(roots) & (roots > 0)]
-    return float(roots.min()) if roots.size else float("inf")
+    iu = _triu(kappa.size)
+    pu = p[iu]
+    neg = pu < 0.0
+    if not np.any(neg):
+        return float("inf")
+    dk = np.abs(kappa[iu[1]] - kappa[iu[0]])[neg]
+    return float(np.min(dk / (2.0 * np.sqrt(-pu[neg]))))
 
 
-def _complex_mask(mu: NDArray, tol: float) -> NDArray:
-    scale = np.max(np.abs(mu), axis=-1, keepdims=True)
-    return np.abs(mu.imag) > tol * scale
+@functools.lru_cache(maxsize=16)
+def _triu(n: int) -> tuple[NDArray, NDArray]:
+    return np.triu_indices(n, 1)
+
+
+@functools.lru_cache(maxsize=16)
+def _fractions(n: int) -> NDArray:
+    return np.arange(n + 1) / n
 
 
 def _discriminants(mu: NDArray) -> NDArray:
@@ -120,57 +119,132 @@ def _discriminants(mu: NDArray) -> NDArray:
     return (diff * diff).real
 
 
+class _Problem:
+    """``diag(kappa) + lam A_hat`` with evaluation counting."""
+
+    def __init__(self, kappa: NDArray, a_hat: NDArray, tol: float) -> None:
+        self.kappa = kappa
+        self.a_hat = a_hat
+        self.diag = np.diag(kappa)
+        self.tol = tol
+        self.evaluations = 0
+        self.last = np.sort(kappa.astype(complex))
+
+    def eig(self, lams: NDArray) -> NDArray:
+        """Sorted eigenvalues at each of ``lams``, shape ``(m, n)``."""
+        self.evaluations += lams.size
+        if lams.size == 1:
+            # One matrix: call LAPACK directly (the batched wrapper costs more than geev).
+            wr, wi, _, _, info = _dgeev(lams[0] * self.a_hat + self.diag, compute_vl=0,
+                                        compute_vr=0, overwrite_a=1)
+            if info != 0:
+                raise np.linalg.LinAlgError(f"dgeev failed (info={info})")
+            mu = np.sort(wr + 1j * wi)[None, :]
+        else:
+            mats = lams[:, None, None] * self.a_hat + self.diag
+            mu = np.sort(np.linalg.eigvals(mats), axis=-1)
+        self.last = mu[-1]
+        return mu
+
+    def complex_rows(self, mu: NDArray) -> NDArray:
+        """``(m, n)`` mask of eigenvalues that count as complex."""
+        scale = np.abs(mu).max(axis=-1, keepdims=True)
+        return np.abs(mu.imag) > self.tol * scale
+
+    def disc(self, lam: float, k: int) -> float:
+        return float(_discriminants(self.eig(np.array([lam]))[0])[k])
+
+
 def _dips(lams: NDArray, d: NDArray) -> list[tuple[float, float]]:
-    """Intervals around local minima of ``d[j, k]`` whose parabola through 3 points dips <= 0."""
+    """Intervals around strict local minima of ``d[j, k]`` (over j) whose parabola through
+    the three points dips clearly below zero."""
     out: list[tuple[float, float]] = []
-    for j in range(1, lams.size - 1):
-        d0, d1, d2 = d[j - 1], d[j], d[j + 1]
-        local = (d1 <= d0) & (d1 <= d2)
-        if not np.any(local):
-            continue
-        x0, x1, x2 = lams[j - 1], lams[j], lams[j + 1]
-        # Parabola through the three points; minimum value.
-        den = (x0 - x1) * (x0 - x2) * (x1 - x2)
-        a = (x2 * (d1 - d0) + x1 * (d0 - d2) + x0 * (d2 - d1)) / den
-        b = (x2 * x2 * (d0 - d1) + x1 * x1 * (d2 - d0) + x0 * x0 * (d1 - d2)) / den
-        c = d1 - a * x1 * x1 - b * x1
-        with np.errstate(divide="ignore", invalid="ignore"):
-            xm = np.where(a > 0, -b / (2 * a), x1)
-            dm = np.where(a > 0, c - b * b / (4 * a), d1)
-        inside = (xm > x0) & (xm < x2)
-        if np.any(local & inside & (dm <= 0.0)):
-            out.append((float(x0), float(x2)))
+    if lams.size < 3:
+        return out
+    d0, d1, d2 = d[:-2], d[1:-1], d[2:]
+    local = (d1 < d0) & (d1 < d2)
+    if not np.any(local):
+        return out
+    x0, x1, x2 = lams[:-2, None], lams[1:-1, None], lams[2:, None]
+    # Divided differences of the parabola through the three points.
+    f01 = (d1 - d0) / (x1 - x0)
+    f12 = (d2 - d1) / (x2 - x1)
+    a = (f12 - f01) / (x2 - x0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xm = 0.5 * (x0 + x1) - f01 / (2.0 * a)
+        dm = d0 + f01 * (xm - x0) + a * (xm - x0) * (xm - x1)
+    deep = local & (a > 0) & (xm > x0) & (xm < x2) & (dm < -1e-9 * np.maximum(d0, d2))
+    for j in np.flatnonzero(np.any(deep, axis=1)):
+        out.append((float(lams[j]), float(lams[j + 2])))
     return out
 
 
-def _scan_interval(
-    kappa: NDArray, a_hat: NDArray, lo: float, hi: float, n: int, tol: float, depth: int,
-    counter: list[int],
-) -> tuple[float, float, NDArray] | None:
-    """First sub-interval of ``[lo, hi]`` (n steps) ending in a complex pair, or ``None``.
-
-    Returns ``(lam_real, lam_complex, complex_pair_indices)``.
-    """
-    lams = np.linspace(lo, hi, n + 1)
-    mu = aeroelastic_eigenvalues(kappa, a_hat, lams)
-    counter[0] += lams.size
-    cplx = _complex_mask(mu, tol)
-    rows = np.flatnonzero(np.any(cplx, axis=1))
+def _first_complex(
+    prob: _Problem, lo: float, mu_lo: NDArray, hi: float, n: int, depth: int
+) -> tuple[NDArray, NDArray, int] | None:
+    """Scan ``(lo, hi]`` in ``n`` steps; return ``(lams, mu, j)`` with row ``j`` the first
+    complex one (``lams``/``mu`` include ``lo`` as row 0), or ``None``."""
+    lams = lo + (hi - lo) * _fractions(n)
+    mu = np.vstack([mu_lo[None, :], prob.eig(lams[1:])])
+    rows = np.flatnonzero(prob.complex_rows(mu).any(axis=1))
     first = int(rows[0]) if rows.size else lams.size
-    if first == 0:
-        return (lo, lo, np.flatnonzero(cplx[0, :-1] & cplx[0, 1:]))
-    # Look for narrow bubbles in the real part before the first complex point.
-    if depth > 0 and first >= 3:
+    if depth > 0:
         d = _discriminants(mu[:first])
         for a, b in _dips(lams[:first], d):
-            hit = _scan_interval(kappa, a_hat, a, b, 16, tol, depth - 1, counter)
+            ia = int(np.searchsorted(lams, a))
+            hit = _first_complex(prob, a, mu[ia], b, 4, depth - 1)
             if hit is not None:
                 return hit
     if rows.size:
-        j = first
-        pairs = np.flatnonzero(cplx[j, :-1] & cplx[j, 1:])
-        return (float(lams[j - 1]), float(lams[j]), pairs)
+        return lams, mu, first
     return None
+
+
+def _root(prob: _Problem, k: int, xs: list[float], ds: list[float], a: float, b: float,
+          rtol: float = 1e-10) -> float:
+    """Zero of ``d_k`` in ``[a, b]`` (``d_k(a) > 0 > d_k(b)``) by safeguarded interpolation.
+
+    ``xs``, ``ds`` are known samples (the bracket ends among them). ``d_k`` is
+    analytic with a simple zero at a coalescence, so quadratic interpolation
+    through the three newest samples converges superlinearly; secant and
+    bisection steps keep it inside the bracket. Stops when the next step is
+    below ``rtol`` relative.
+    """
+    fa = ds[xs.index(a)]
+    fb = ds[xs.index(b)]
+    tol = rtol * max(abs(b), 1e-300)
+    for _ in range(60):
+        cand = None
+        if len(xs) >= 3:
+            (x0, x1, x2), (y0, y1, y2) = xs[-3:], ds[-3:]
+            if x0 != x1 and x1 != x2 and x0 != x2:
+                f01 = (y1 - y0) / (x1 - x0)
+                f12 = (y2 - y1) / (x2 - x1)
+                c2 = (f12 - f01) / (x2 - x0)
+                # y = y2 + bq (x - x2) + c2 (x - x2)^2: zero nearest x2
+                bq = f12 + c2 * (x2 - x1)
+                disc = bq * bq - 4.0 * c2 * y2
+                if disc >= 0.0:
+                    sq = np.sqrt(disc)
+                    den = bq + sq if bq >= 0 else bq - sq
+                    if den != 0.0:
+                        cand = x2 - 2.0 * y2 / den
+        if cand is None or not (a < cand < b):
+            cand = a - fa * (b - a) / (fb - fa)
+            if not (a < cand < b):
+                cand = 0.5 * (a + b)
+        if abs(cand - xs[-1]) <= tol or b - a <= tol:
+            return float(cand)
+        f = prob.disc(cand, k)
+        xs.append(cand)
+        ds.append(f)
+        if f > 0.0:
+            a, fa = cand, f
+        elif f < 0.0:
+            b, fb = cand, f
+        else:
+            return float(cand)
+    return 0.5 * (a + b)
 
 
 def coalescence_boundary(
@@ -178,7 +252,7 @@ def coalescence_boundary(
     a_hat: NDArray,
     lambda_max: float,
     imag_tolerance: float = 1e-7,
-    n_grid: int = 12,
+    n_grid: int = 8,
 ) -> FlutterResult:
     """Smallest ``lambda`` where two eigenvalues of ``diag(kappa) + lambda A_hat`` coalesce.
 
@@ -191,47 +265,45 @@ def coalescence_boundary(
     n_grid : grid points per scan chunk
     """
     kappa = np.asarray(kappa, dtype=float)
-    counter = [0]
-    est = two_mode_estimate(kappa, a_hat)
-    step_hi = min(lambda_max, 1.5 * est) if np.isfinite(est) else lambda_max / 4.0
-    lo, hi = 0.0, step_hi
+    prob = _Problem(kappa, np.asarray(a_hat, dtype=float), imag_tolerance)
+    est = two_mode_estimate(kappa, prob.a_hat)
+    # The two-mode estimate is typically 10-30% low; the first chunk reaches twice it.
+    hi = min(lambda_max, 2.0 * est) if np.isfinite(est) else lambda_max / 4.0
+    lo, mu_lo = 0.0, np.sort(kappa.astype(complex))
     hit = None
     while lo < lambda_max:
-        hit = _scan_interval(kappa, a_hat, lo, hi, n_grid, imag_tolerance, 2, counter)
+        hit = _first_complex(prob, lo, mu_lo, hi, n_grid, 1)
         if hit is not None:
             break
-        lo, hi = hi, min(lambda_max, hi + max(hi - lo, 0.5 * hi))
+        lo, hi = hi, min(lambda_max, 2.0 * hi)
+        mu_lo = prob.last
     if hit is None:
-        return FlutterResult(False, float("nan"), float("nan"), None, lambda_max, counter[0])
-    lam_a, lam_b, pairs = hit
-    if lam_b <= lam_a:
-        mu0 = aeroelastic_eigenvalues(kappa, a_hat, lam_a)
-        k = int(pairs[0]) if pairs.size else 0
-        return FlutterResult(True, lam_a, float(mu0[k].real), (k + 1, k + 2), lambda_max,
-                             counter[0])
-
+        return FlutterResult(False, float("nan"), float("nan"), None, lambda_max,
+                             prob.evaluations)
+    lams, mu, j = hit
+    cplx = prob.complex_rows(mu[j : j + 1])[0]
+    pairs = np.flatnonzero(cplx[:-1] & cplx[1:])
     best: tuple[float, int] | None = None
     for k in pairs:
         k = int(k)
-
-        def f(lam: float, k: int = k) -> float:
-            counter[0] += 1
-            return float(_discriminants(aeroelastic_eigenvalues(kappa, a_hat, lam))[k])
-
-        fa, fb = f(lam_a), f(lam_b)
-        if not (fa > 0.0 and fb < 0.0):
+        d = _discriminants(mu[: j + 1])[:, k]
+        if not (d[j - 1] > 0.0 and d[j] < 0.0):
             continue
-        root = brentq(f, lam_a, lam_b, xtol=1e-12 * lam_b, rtol=1e-12, maxiter=100)
+        i0 = max(j - 2, 0)
+        xs = [float(x) for x in lams[i0 : j + 1]]
+        ds = [float(x) for x in d[i0 : j + 1]]
+        root = _root(prob, k, xs, ds, float(lams[j - 1]), float(lams[j]))
         if best is None or root < best[0]:
             best = (root, k)
     if best is None:
-        # Complex at lam_b but no clean sign change: report the bracket end.
         k = int(pairs[0]) if pairs.size else 0
-        best = (lam_b, k)
+        best = (float(lams[j]), k)
     lam_cr, k = best
-    mu = aeroelastic_eigenvalues(kappa, a_hat, lam_cr)
-    kappa_cr = float(0.5 * (mu[k].real + mu[k + 1].real))
-    return FlutterResult(True, float(lam_cr), kappa_cr, (k + 1, k + 2), lambda_max, counter[0])
+    # The last evaluation lies within the root tolerance of lam_cr.
+    mu_cr = prob.last
+    kappa_cr = float(0.5 * (mu_cr[k].real + mu_cr[k + 1].real))
+    return FlutterResult(True, float(lam_cr), kappa_cr, (k + 1, k + 2), lambda_max,
+                         prob.evaluations)
 
 
 def damped_eigenvalues(
@@ -239,12 +311,22 @@ def damped_eigenvalues(
 ) -> NDArray:
     """State-space eigenvalues ``s`` (nondimensional, ``s_dim = omega_ref s``), shape ``(2n,)``.
 
-    Solves ``s^2 x + s (lam G_hat + diag(2 zeta sqrt(kappa))) x + (diag(kappa) + lam A_hat) x
-    = 0``; ``G_hat`` is the modal aerodynamic damping per unit ``lambda``.
+    Solves ``s^2 x + s (lam G_hat + C_s) x + (K + lam A_hat) x = 0``; ``G_hat`` is the
+    modal aerodynamic damping per unit ``lambda``. ``kappa`` is either the diagonal
+    ``(n,)`` of a K-diagonal basis or a full ``(n, n)`` stiffness; the structural damping
+    ``C_s = 2 zeta sqrt(K)`` (modal viscous damping ratio ``zeta``).
     """
-    n = kappa.size
-    k = np.diag(kappa) + lam * a_hat
-    c = lam * g_hat + np.diag(2.0 * zeta * np.sqrt(np.maximum(kappa, 0.0)))
+    kappa = np.asarray(kappa, dtype=float)
+    if kappa.ndim == 1:
+        k0 = np.diag(kappa)
+        cs = np.diag(2.0 * zeta * np.sqrt(np.maximum(kappa, 0.0)))
+    else:
+        k0 = kappa
+        w, v = np.linalg.eigh(0.5 * (kappa + kappa.T))
+        cs = (v * (2.0 * zeta * np.sqrt(np.maximum(w, 0.0)))) @ v.T
+    n = k0.shape[0]
+    k = k0 + lam * a_hat
+    c = lam * g_hat + cs
     state = np.zeros((2 * n, 2 * n))
     state[:n, n:] = np.eye(n)
     state[n:, :n] = -k

@@ -167,33 +167,56 @@ class PlyMaterial:
             temperature (for example far outside the table).
         """
         t = np.asarray(temperature_c, dtype=float)
-        if not np.all(np.isfinite(t)):
+        tmin = t.min()
+        if not np.isfinite(tmin) or not np.isfinite(t.max()):
             raise MaterialRangeError(f"temperature {t.tolist()} °C is not finite")
-        if np.any(t < -273.15):
+        if tmin < -273.15:
             raise MaterialRangeError(
-                f"temperature {np.min(t):.6g} °C lies below absolute zero (-273.15 °C)"
+                f"temperature {tmin:.6g} °C lies below absolute zero (-273.15 °C)"
             )
-        tp = np.asarray(self.temperatures_c)
-
-        def ev(vals: tuple[float, ...] | None) -> NDArray:
-            if vals is None:
-                return np.zeros_like(t)
-            return _interp_extrap(t, tp, np.asarray(vals))
-
-        e1, e2, g12, nu12 = ev(self.e1_pa), ev(self.e2_pa), ev(self.g12_pa), ev(self.nu12)
-        for name, arr in (("E1", e1), ("E2", e2), ("G12", g12)):
-            if np.any(arr <= 0.0):
-                bad = float(t.ravel()[np.argmin(arr.ravel())])
-                raise MaterialRangeError(
-                    f"{name} extrapolated to {float(np.min(arr)):.4g} Pa at {bad:.6g} °C; "
-                    f"moduli must stay > 0 (table covers {tp[0]:g} to {tp[-1]:g} °C)"
-                )
-        if np.any(nu12 * nu12 * e2 / e1 >= 1.0) or np.any(nu12 <= -1.0):
+        tab = self._table
+        tp = tab[0]
+        idx = np.clip(np.searchsorted(tp, t, side="right") - 1, 0, tp.size - 2)
+        x0 = tp[idx]
+        f0 = tab[1:, idx]
+        slope = (tab[1:, idx + 1] - f0) / (tp[idx + 1] - x0)
+        vals = f0 + slope * (t - x0)  # (6,) + t.shape: e1, e2, g12, nu12, alpha1, alpha2
+        e1, e2, g12, nu12 = vals[0], vals[1], vals[2], vals[3]
+        if vals[:3].min() <= 0.0:
+            for name, arr in (("E1", e1), ("E2", e2), ("G12", g12)):
+                if np.any(arr <= 0.0):
+                    bad = float(t.ravel()[np.argmin(arr.ravel())])
+                    raise MaterialRangeError(
+                        f"{name} extrapolated to {float(np.min(arr)):.4g} Pa at {bad:.6g} °C; "
+                        f"moduli must stay > 0 (table covers {tp[0]:g} to {tp[-1]:g} °C)"
+                    )
+        if (nu12 * nu12 * e2 / e1).max() >= 1.0 or nu12.min() <= -1.0:
             raise MaterialRangeError(
                 "nu12 gives 1 - nu12*nu21 <= 0 (indefinite ply) within the requested temperatures"
             )
         extrap = (t < tp[0]) | (t > tp[-1])
-        return PlyProperties(e1, e2, g12, nu12, ev(self.alpha1_per_c), ev(self.alpha2_per_c), extrap)
+        return PlyProperties(e1, e2, g12, nu12, vals[4], vals[5], extrap)
+
+    @property
+    def _table(self) -> NDArray:
+        """Stacked table ``(7, n)``: temperatures, E1, E2, G12, nu12, alpha1, alpha2."""
+        try:
+            return self.__dict__["_table_cache"]
+        except KeyError:
+            zeros = (0.0,) * len(self.temperatures_c)
+            tab = np.array(
+                [
+                    self.temperatures_c,
+                    self.e1_pa,
+                    self.e2_pa,
+                    self.g12_pa,
+                    self.nu12,
+                    self.alpha1_per_c or zeros,
+                    self.alpha2_per_c or zeros,
+                ]
+            )
+            self.__dict__["_table_cache"] = tab
+            return tab
 
     def thermal_strain(self, temperature_c: ArrayLike, reference_c: float) -> NDArray:
         """Free principal thermal strains, shape ``(2,) + temperature.shape`` [-].

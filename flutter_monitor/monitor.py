@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg.lapack import dsygvd as _dsygvd
 
 from .analysis import (
     SingularPanelError,
@@ -237,30 +238,33 @@ class FlutterMonitor:
             )
 
         if self.reduced is not None:
-            kappa, modes_r = self._reduced_modes(reduced_stiffness(props), field_)
-            m = cfg.reduced.flutter_modes
-            phi = modes_r[:, :m]
-            kappa_f = kappa[:m]
+            kappa, (kappa_f, phi), (k_w, phi_w) = self._reduced_basis(
+                reduced_stiffness(props), field_
+            )
             a_hat = phi.T @ self.reduced.a_hat @ phi
-            g_hat = None
+            a_w = phi_w.T @ self.reduced.a_hat @ phi_w
+            g_hat = g_w = None
             if cfg.damping.enabled and cfg.damping.aerodynamic:
                 g_hat = self._reduced_g_hat(phi, float(c.mach))
+                g_w = self._reduced_g_hat(phi_w, float(c.mach))
         else:
             fa = flutter_analysis(model, field_)
             kappa = fa.kappa
-            kappa_f, a_hat = fa.kappa, fa.a_hat
-            g_hat = None
+            kappa_f, a_hat = fa.kappa_basis, fa.a_hat
+            k_w, a_w = np.diag(kappa_f), a_hat
+            g_hat = g_w = None
             if cfg.damping.enabled and cfg.damping.aerodynamic:
-                g_hat = modal_aero_damping(model, fa.modes, float(c.mach),
-                                           cfg.aero.speed_of_sound_m_s, cfg.aero.beta)
+                g_hat = g_w = modal_aero_damping(model, fa.modes, float(c.mach),
+                                                 cfg.aero.speed_of_sound_m_s, cfg.aero.beta)
         natural = model.omega_ref * np.sqrt(np.maximum(kappa[:N_REPORTED], 0.0)) / (2 * np.pi)
 
         damping_ratios = None
         if cfg.damping.enabled:
-            g = np.zeros_like(a_hat) if g_hat is None else g_hat
             zeta = cfg.damping.structural_ratio
+            g = np.zeros_like(a_hat) if g_hat is None else g_hat
             result = damped_boundary(kappa_f, a_hat, g, zeta, cfg.flutter.lambda_max)
-            s = damped_eigenvalues(kappa_f, a_hat, g, zeta, lam_now)
+            gw = np.zeros_like(a_w) if g_w is None else g_w
+            s = damped_eigenvalues(k_w, a_w, gw, zeta, lam_now)
             s = s[s.imag >= 0]
             s = s[np.argsort(s.imag)][:N_REPORTED]
             freqs = model.omega_ref * s.imag / (2 * np.pi)
@@ -268,25 +272,42 @@ class FlutterMonitor:
         else:
             result = coalescence_boundary(kappa_f, a_hat, cfg.flutter.lambda_max,
                                           cfg.flutter.imag_tolerance)
-            mu = np.linalg.eigvals(np.diag(kappa_f) + lam_now * a_hat)
-            mu = np.sort(mu)[:N_REPORTED]
+            mu = np.sort(np.linalg.eigvals(k_w + lam_now * a_w))[:N_REPORTED]
             freqs = model.omega_ref * np.sqrt(mu.astype(complex)).real / (2 * np.pi)
         return self._report(c, result, lam_now, beta, freqs, natural, damping_ratios,
                             mu_buckle, extrapolated, warnings)
 
-    def _reduced_modes(self, zone_q: NDArray, field_: LinearField) -> tuple[NDArray, NDArray]:
+    def _reduced_basis(self, zone_q: NDArray, field_: LinearField
+                       ) -> tuple[NDArray, tuple[NDArray, NDArray], tuple[NDArray, NDArray]]:
+        """Reduced natural ``kappa`` ``(r,)``, the flutter basis and the frequency basis.
+
+        Both bases are the lowest modes ``Phi_m`` of the reduced stiffness enriched
+        with ``K^-1 A Phi_m`` (``m = reduced.flutter_modes`` for the flutter search,
+        ``m = 6`` for the reported aeroelastic frequencies). They are returned as
+        ``(Ritz kappa, vectors (r, 2m))`` for the flutter basis (K-diagonal) and as
+        ``(K_w, vectors)`` for the frequency basis, all orthonormal (the reduced mass
+        is the identity). Work is done in the modal coordinates of the reduced
+        stiffness, where ``K = diag(kappa)``.
+        """
         assert self.reduced is not None
-        kr = self.reduced.stiffness(zone_q)
+        red = self.reduced
+        kr = red.stiffness(zone_q)
         if self.config.thermal.inplane_edges != "free":
             kg = self.model.geometric_stiffness(self.model.thermal_inplane_forces(field_))
-            v = self.reduced.basis
+            v = red.basis
             kr = kr + (v.T @ (kg @ v)) / self.model.omega_ref**2
         kappa, modes = np.linalg.eigh(kr)
         if kappa[0] <= 1e-8 * abs(kappa[-1]):
             raise SingularPanelError(
                 f"reduced stiffness not positive definite (lowest kappa {kappa[0]:.3g})"
             )
-        return kappa, modes
+        p = self.config.reduced.flutter_modes
+        nf = max(p, N_REPORTED)
+        # K^-1 A Phi_nf in modal coordinates, where K = diag(kappa).
+        krylov = (modes.T @ (red.a_hat @ modes[:, :nf])) / kappa[:, None]
+        kappa_f, wf = _ritz_enriched(kappa, krylov[:, :p], p)
+        kappa_w, ww = _ritz_enriched(kappa, krylov, nf)
+        return kappa, (kappa_f, modes @ wf), (np.diag(kappa_w), modes @ ww)
 
     def _reduced_g_hat(self, phi: NDArray, mach: float) -> NDArray:
         assert self.reduced is not None
@@ -341,6 +362,30 @@ class FlutterMonitor:
             flutter_found=bool(result.found),
             extrapolated=extrapolated,
         )
+
+
+def _ritz_enriched(kappa: NDArray, krylov: NDArray, m: int) -> tuple[NDArray, NDArray]:
+    """Rayleigh-Ritz on ``[e_1..e_m, krylov]`` in modal coordinates (``K = diag(kappa)``).
+
+    ``krylov`` is ``(r, m)``. Returns Ritz values ``(2m,)`` and vectors ``(r, 2m)`` that
+    are orthonormal and K-diagonal (one generalised symmetric eigensolve).
+    """
+    r = krylov.shape[0]
+    w = np.zeros((r, 2 * m))
+    w[:m, :m] = np.eye(m)
+    w[m:, m:] = krylov[m:]  # part orthogonal to e_1..e_m
+    k = (w.T * kappa) @ w
+    g = w.T @ w
+    vals, psi = _sygv(k, g)
+    return vals, w @ psi
+
+
+def _sygv(a: NDArray, b: NDArray) -> tuple[NDArray, NDArray]:
+    """Symmetric-definite ``a x = mu b x`` via LAPACK ``dsygvd`` (B-orthonormal ``x``)."""
+    vals, vecs, info = _dsygvd(a, b, overwrite_a=1, overwrite_b=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"dsygvd failed (info={info})")
+    return vals, vecs
 
 
 def _with_time(r: MonitorReport, dt: float) -> MonitorReport:

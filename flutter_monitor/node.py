@@ -491,7 +491,11 @@ class FlutterMonitorNode(Node):
             t_trailing_c=v["trailing_edge_temperature"],
         )
         self._last_update = now
-        report = self.monitor.update(cond)
+        try:
+            report = self.monitor.update(cond)
+        except Exception as exc:  # noqa: BLE001 - the engine must never stop the node
+            self.get_logger().error(f"monitor update failed on {cond}: {exc!r}")
+            report = MonitorReport(Status.ERROR, (f"internal engine error: {exc!r}",), cond)
         self.counts["updates"] += 1
         self.last_report = report
         self._publish_report(report)

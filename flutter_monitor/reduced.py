@@ -26,7 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .analysis import natural_modes
+import scipy.sparse.linalg as spla
+
+from .analysis import krylov_vectors, m_orthonormalize, natural_modes
 from .config import ReducedConfig
 from .model import PanelModel
 from .thermal import LinearField, TemperatureField, UniformField
@@ -77,25 +79,31 @@ class ReducedModel:
 
 
 def build_reduced_model(model: PanelModel, cfg: ReducedConfig | None = None) -> ReducedModel:
-    """Snapshot, compress and project (offline)."""
+    """Snapshot, compress and project (offline).
+
+    Snapshots at each training field: the lowest ``snapshot_modes`` structural
+    modes and two Krylov blocks ``(K^-1 A)^j Phi`` of the lowest
+    ``flutter_modes`` of them, which carry the aerodynamic coupling to all
+    higher modes (see :func:`flutter_monitor.analysis.flutter_analysis`).
+    """
     cfg = model.config.reduced if cfg is None else cfg
     snaps = []
     for field in training_fields(cfg):
+        k = model.stiffness(field)
         _, modes = natural_modes(model, field, cfg.snapshot_modes, prestress=False)
+        lu = spla.splu(k.tocsc())
+        snaps += krylov_vectors(lu, model.aero, modes[:, : cfg.flutter_modes], 2)
         snaps.append(modes)
     s = np.hstack(snaps)
-    gram = s.T @ (model.mass @ s)
-    w, u = np.linalg.eigh(0.5 * (gram + gram.T))
-    order = np.argsort(w)[::-1]
-    w, u = w[order], u[:, order]
-    keep = w > 1e-10 * w[0]
-    # Keep the directions carrying the snapshots, up to twice the snapshot count per field.
-    r = int(min(np.count_nonzero(keep), int(1.5 * cfg.snapshot_modes)))
-    v = s @ (u[:, :r] / np.sqrt(w[:r]))
-    # Re-orthonormalise in M for round-off.
-    g = v.T @ (model.mass @ v)
-    lc = np.linalg.cholesky(0.5 * (g + g.T))
-    v = np.linalg.solve(lc, v.T).T
+    v = m_orthonormalize(model.mass, s, drop=1e-12)
+    if v.shape[1] > cfg.max_size:
+        # Keep the dominant POD directions of the (M-normalised) snapshots.
+        norms = np.sqrt(np.einsum("ij,ij->j", s, model.mass @ s))
+        x = s / norms
+        coeff = v.T @ (model.mass @ x)
+        u, sv, _ = np.linalg.svd(coeff, full_matrices=False)
+        v = v @ u[:, : cfg.max_size]
+    r = v.shape[1]
     log.debug("reduced basis: %d snapshots -> %d vectors", s.shape[1], r)
     kz = model.projected_zone_stiffness(v) / model.omega_ref**2  # (nx, 2, 4, r, r)
     kz = 0.5 * (kz + np.swapaxes(kz, -1, -2))

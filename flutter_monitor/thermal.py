@@ -47,7 +47,7 @@ class LinearField(TemperatureField):
     t_trailing_c: float
 
     def column_edges(self, nx: int) -> NDArray:
-        s = np.linspace(0.0, 1.0, nx + 1)
+        s = np.arange(nx + 1) / nx
         t = self.t_leading_c + (self.t_trailing_c - self.t_leading_c) * s
         return np.column_stack([t[:-1], t[1:]])
 
