@@ -82,6 +82,7 @@ __all__ = [
     "FlutterMonitorNode",
     "default_config_path",
     "main",
+    "one_line",
 ]
 
 #: Input topic names (relative), in :class:`FlightCondition` order.
@@ -649,7 +650,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         config = load_config(path, node_name=node_name)
     except ConfigError as exc:
-        print(f"flutter_monitor_node: configuration error: {exc}", file=sys.stderr)
+        print(f"flutter_monitor_node: configuration error: {one_line(exc)}", file=sys.stderr)
         return 2
 
     rcl_args = ["flutter_monitor_node"] + (["--ros-args", *ros] if ros else [])
@@ -668,7 +669,7 @@ def main(argv: list[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ConfigError as exc:
-        print(f"flutter_monitor_node: configuration error: {exc}", file=sys.stderr)
+        print(f"flutter_monitor_node: configuration error: {one_line(exc)}", file=sys.stderr)
         code = 2
     except Exception as exc:  # noqa: BLE001
         if rclpy.ok():
@@ -680,6 +681,11 @@ def main(argv: list[str] | None = None) -> int:
             node.destroy_node()
         rclpy.try_shutdown()
     return code
+
+
+def one_line(exc: BaseException | str) -> str:
+    """The message on a single line (whitespace runs, newlines included, become one space)."""
+    return " ".join(str(exc).split())
 
 
 def _first_line(exc: BaseException) -> str:

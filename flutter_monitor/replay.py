@@ -28,7 +28,7 @@ from msg_adapters import level_of_status
 
 from .config import ConfigError, load_config
 from .monitor import FlightCondition
-from .node import OUTPUT_QOS, FlutterMonitorNode
+from .node import OUTPUT_QOS, FlutterMonitorNode, one_line
 from .profile import FlightProfile, ProfileError, load_profile
 
 __all__ = ["Replayer", "Row", "run_main", "write_csv", "write_png"]
@@ -259,7 +259,7 @@ def run_main(argv: list[str] | None = None) -> int:
         config = load_config(opts.config)
         profile = load_profile(opts.profile or _default_profile(opts.config))
     except (ConfigError, ProfileError) as exc:
-        print(f"flutter-monitor run: {exc}", file=sys.stderr)
+        print(f"flutter-monitor run: {one_line(exc)}", file=sys.stderr)
         return 2
 
     rclpy.init()
@@ -285,7 +285,7 @@ def run_main(argv: list[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         interrupted = True
     except ConfigError as exc:
-        print(f"flutter-monitor run: {exc}", file=sys.stderr)
+        print(f"flutter-monitor run: {one_line(exc)}", file=sys.stderr)
         return 2
     finally:
         counts = dict(node.counts) if node is not None else {}

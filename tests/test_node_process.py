@@ -1,0 +1,176 @@
+"""The node as a subprocess: loopback graph, signals, and configuration errors."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+
+from rclpy.context import Context  # noqa: E402
+from ros_probe import Probe, new_domain_id  # noqa: E402
+
+from flutter_monitor.monitor import FlightCondition, FlutterMonitor  # noqa: E402
+from msg_adapters import DiagnosticLevel  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+REPO = Path(__file__).resolve().parents[1]
+CONFIG = REPO / "config" / "flutter_monitor.yaml"
+GOOD = FlightCondition(mach=2.5, dynamic_pressure_pa=60e3, t_leading_c=120.0, t_trailing_c=40.0)
+
+
+def _node_cmd() -> list[str]:
+    exe = Path(sys.executable).with_name("flutter_monitor_node")
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", "flutter_monitor.node"]
+
+
+def _env(domain: int) -> dict[str, str]:
+    env = dict(os.environ)
+    env["ROS_DOMAIN_ID"] = str(domain)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+def _spawn(domain: int, *args: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        _node_cmd() + list(args),
+        cwd=REPO,
+        env=_env(domain),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+
+
+@pytest.fixture(scope="module")
+def monitor() -> FlutterMonitor:
+    return FlutterMonitor.from_yaml(CONFIG)
+
+
+@pytest.fixture
+def graph() -> Iterator[tuple[subprocess.Popen, Probe]]:
+    domain = new_domain_id(40)
+    proc = _spawn(domain, "--ros-args", "--params-file", str(CONFIG))
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=domain)
+    probe = Probe(ctx)
+    try:
+        probe.wait_matched(timeout=30.0)
+        yield proc, probe
+    finally:
+        probe.destroy()
+        rclpy.try_shutdown(context=ctx)
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(5)
+        if proc.stdout is not None:
+            proc.stdout.close()
+
+
+def _stop(proc: subprocess.Popen, sig: int) -> tuple[int, float, str]:
+    t0 = time.monotonic()
+    proc.send_signal(sig)
+    try:
+        rc = proc.wait(timeout=5.0)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        rc = proc.wait(5)
+    out = proc.stdout.read() if proc.stdout is not None else ""
+    return rc, time.monotonic() - t0, out
+
+
+def test_cross_process_margin_and_sigint(graph, monitor) -> None:
+    proc, probe = graph
+    expected = monitor.update(GOOD)
+    end = time.monotonic() + 10.0
+    while time.monotonic() < end and not probe.margins:
+        probe.publish(GOOD.mach, GOOD.dynamic_pressure_pa, GOOD.t_leading_c, GOOD.t_trailing_c)
+        probe.spin_until(lambda: probe.margins, 0.2)
+    assert probe.margins, "no margin over loopback"
+    assert probe.margins[-1][1] == pytest.approx(expected.margin, rel=1e-9)
+    assert probe.spin_until(lambda: probe.freqs and probe.qcr)
+    assert list(probe.freqs[-1].data) == pytest.approx(list(expected.frequencies_hz), rel=1e-9)
+    probe.wait_level(DiagnosticLevel.OK)
+    # A publisher that stops: STALE within input_timeout_s (1 s) + watchdog period.
+    t_stop = time.monotonic()
+    d = probe.wait_level(DiagnosticLevel.STALE, timeout=3.0, since=t_stop)
+    assert d.t - t_stop < 1.0 + 0.5
+    rc, dt, out = _stop(proc, signal.SIGINT)
+    assert rc == 0, out
+    assert dt < 2.0, f"SIGINT took {dt:.2f} s"
+    assert "precomputed" in out and "Traceback" not in out
+
+
+def test_sigterm_during_flood_exits_cleanly(graph) -> None:
+    proc, probe = graph
+    t_end = time.monotonic() + 0.5
+    k = 0
+    while time.monotonic() < t_end:  # ~1 kHz bursts: the node is busy computing
+        probe.publish(GOOD.mach, GOOD.dynamic_pressure_pa + k, GOOD.t_leading_c, GOOD.t_trailing_c)
+        probe.executor.spin_once(timeout_sec=0.001)
+        k += 1
+    assert probe.margins, "node produced nothing under the flood"
+    rc, dt, out = _stop(proc, signal.SIGTERM)
+    assert rc == 0, out
+    assert dt < 2.0, f"SIGTERM took {dt:.2f} s"
+    assert "Traceback" not in out
+
+
+def _bad_config(tmp_path: Path, old: str, new: str) -> Path:
+    text = CONFIG.read_text()
+    assert old in text
+    p = tmp_path / "bad.yaml"
+    p.write_text(text.replace(old, new))
+    return p
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "word"),
+    [
+        ("length_m: 0.3", "length_m: -0.3", "plate.length_m"),
+        ("nx: 10", "nx: 500", "mesh.nx"),
+        ("      width_m: 0.3 ", "      # width_m removed ", "plate.width_m"),
+        ('boundary: "SSSS"', 'boundary: "SXSS"', "boundary"),
+        ("    mesh:\n", "    mesh: [\n", "not valid YAML"),
+    ],
+    ids=["negative_length", "mesh_out_of_range", "missing_key", "bad_boundary", "yaml_syntax"],
+)
+def test_bad_config_exits_non_zero_naming_parameter(tmp_path, old, new, word) -> None:
+    bad = _bad_config(tmp_path, old, new)
+    proc = subprocess.run(
+        _node_cmd() + ["--ros-args", "--params-file", str(bad)],
+        cwd=REPO,
+        env=_env(new_domain_id(60)),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode != 0
+    assert word in proc.stderr, proc.stderr
+    assert "Traceback" not in proc.stderr + proc.stdout
+    assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+
+
+def test_bad_runtime_override_exits_non_zero(tmp_path) -> None:
+    """A ``-p`` override that the loader refuses stops start-up with one clear line."""
+    proc = subprocess.run(
+        _node_cmd()
+        + ["--config", str(CONFIG), "--ros-args", "-p", "monitor.input_timeout_s:=-1.0"],
+        cwd=REPO,
+        env=_env(new_domain_id(60)),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode != 0
+    assert "monitor.input_timeout_s" in proc.stderr, proc.stderr
+    assert "Traceback" not in proc.stderr
