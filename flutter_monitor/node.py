@@ -10,13 +10,15 @@ Topics (relative names, so a namespace or remapping places one node per panel):
   [Pa], ``flutter/frequencies`` and ``flutter/natural_frequencies`` [Hz], and ``/diagnostics``
   (every ``monitor.diagnostics_period_s`` and at once on a change of level).
 
-Update policy: an arriving input marks the state dirty and triggers a guard condition, so
-that a burst of messages already waiting is taken first and one update uses the newest
-values of all four inputs. If the previous update started less than
-``1 / monitor.max_update_rate_hz`` ago, a one-shot timer defers the update to the earliest
-allowed time; otherwise it runs at once. DDS keeps only the newest sample per input, so no
-queue can build. No update runs unless all four inputs are present, valid and younger than
-``monitor.input_timeout_s``, and no non-finite number is ever published.
+Update policy (``period = 1 / monitor.max_update_rate_hz``): the node updates on the
+arrival that completes a new set (every input received since the last update), so inputs
+published together cost one update, computed at once. An incomplete set waits at most one
+period for the rest (inputs at different rates), then updates with the newest values. If
+the previous update started less than one period ago, a one-shot timer defers the update to
+the earliest allowed time, and it then takes the newest values (bursts coalesce: DDS keeps
+only the newest sample per input, so no queue can build). No update runs unless all four
+inputs are present, valid and younger than ``monitor.input_timeout_s``; no non-finite
+number is ever published.
 
 Parameters: every model key is declared read-only as ``section.key``; the ``monitor.*``
 thresholds, timeout and rates can change at run time and invalid values are refused with
@@ -81,6 +83,7 @@ __all__ = [
     "OUTPUT_QOS",
     "FlutterMonitorNode",
     "default_config_path",
+    "limit_blas_threads",
     "main",
     "one_line",
 ]
@@ -307,9 +310,9 @@ class FlutterMonitorNode(Node):
             "margins_published": 0,
             "outputs_withheld": 0,
         }
-        self._dirty = False
-        self._guard_armed = False
-        self._deferred_armed = False
+        self._new: set[str] = set()  # inputs received since the last update
+        self._partial_since: float | None = None  # first arrival of an incomplete set
+        self._deferred_due: float | None = None
         self._last_update = -math.inf
         self._published_level: DiagnosticLevel | None = None
 
@@ -326,7 +329,6 @@ class FlutterMonitorNode(Node):
         diag_type = type(diagnostic_array([]))
         self._pub_diag = self.create_publisher(diag_type, "/diagnostics", OUTPUT_QOS)
 
-        self._guard = self.create_guard_condition(self._on_guard)
         self._deferred = self.create_timer(1.0, self._on_deferred, autostart=False)
         self._diag_timer = self.create_timer(self._ncfg.diagnostics_period_s, self._on_diag_timer)
         self._watchdog = self.create_timer(self._watchdog_period(), self._refresh_level)
@@ -435,33 +437,45 @@ class FlutterMonitorNode(Node):
             inp.rejected += 1
             self.counts["inputs_rejected"] += 1
         inp.stamp = time.monotonic()
-        self._dirty = True
-        if not self._guard_armed:
-            self._guard_armed = True
-            self._guard.trigger()
-
-    def _on_guard(self) -> None:
-        self._guard_armed = False
+        self._new.add(name)
+        if inp.error is not None:
+            self._refresh_level()
         self._try_update()
 
     def _on_deferred(self) -> None:
         self._deferred.cancel()
-        self._deferred_armed = False
+        self._deferred_due = None
         self._try_update()
 
+    def _defer(self, due: float, now: float) -> None:
+        """Run :meth:`_try_update` at ``due`` (monotonic), unless armed for earlier."""
+        if self._deferred_due is not None and self._deferred_due <= due:
+            return
+        self._deferred_due = due
+        self.counts["updates_deferred"] += 1
+        self._deferred.timer_period_ns = max(int((due - now) * 1e9), 1)
+        self._deferred.reset()
+
     def _try_update(self) -> None:
-        if not self._dirty:
+        """Update now if a complete new input set (or the sync window) and the rate allow."""
+        if not self._new:
             return
         now = time.monotonic()
-        due = self._last_update + 1.0 / self._ncfg.max_update_rate_hz
-        if now < due:
-            if not self._deferred_armed:
-                self._deferred_armed = True
-                self.counts["updates_deferred"] += 1
-                self._deferred.timer_period_ns = max(int((due - now) * 1e9), 1)
-                self._deferred.reset()
+        period = 1.0 / self._ncfg.max_update_rate_hz
+        if len(self._new) < len(self._inputs):
+            # Wait up to one rate-limit period for the rest of this input set.
+            if self._partial_since is None:
+                self._partial_since = now
+            due_sync = self._partial_since + period
+            if now < due_sync:
+                self._defer(due_sync, now)
+                return
+        due_rate = self._last_update + period
+        if now < due_rate:
+            self._defer(due_rate, now)
             return
-        self._dirty = False
+        self._new.clear()
+        self._partial_since = None
         self._update(now)
 
     def _input_problems(self, now: float) -> tuple[list[str], list[str]]:
@@ -596,6 +610,40 @@ class FlutterMonitorNode(Node):
 
 
 # --------------------------------------------------------------------------- main
+def limit_blas_threads(n: int = 1) -> int:
+    """Limit every loaded OpenBLAS to ``n`` threads; returns how many libraries were set.
+
+    The online problems are tiny (tens of modes): BLAS threads only add wake-up jitter
+    and, on a loaded 2-core machine, spin against the executor. Process-wide; done by
+    :func:`main` (not by the node class). Uses ``/proc/self/maps`` (Linux) and ctypes.
+    """
+    import ctypes
+
+    done = 0
+    try:
+        with open("/proc/self/maps") as fh:
+            paths = sorted({ln.split()[-1] for ln in fh if "openblas" in ln.lower()})
+    except OSError:
+        return 0
+    for path in paths:
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for sym in (
+            "scipy_openblas_set_num_threads64_",
+            "scipy_openblas_set_num_threads",
+            "openblas_set_num_threads64_",
+            "openblas_set_num_threads",
+        ):
+            fn = getattr(lib, sym, None)
+            if fn is not None:
+                fn(ctypes.c_int(n))
+                done += 1
+                break
+    return done
+
+
 def _ros_option(ros_args: list[str], names: tuple[str, ...]) -> list[str]:
     """Values following any of ``names`` in the ROS arguments."""
     out = []
@@ -653,6 +701,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"flutter_monitor_node: configuration error: {one_line(exc)}", file=sys.stderr)
         return 2
 
+    import scipy.linalg  # noqa: F401 - load scipy's OpenBLAS so that it is limited too
+
+    limit_blas_threads(1)
     rcl_args = ["flutter_monitor_node"] + (["--ros-args", *ros] if ros else [])
     try:
         rclpy.init(args=rcl_args)

@@ -28,7 +28,7 @@ from msg_adapters import level_of_status
 
 from .config import ConfigError, load_config
 from .monitor import FlightCondition
-from .node import OUTPUT_QOS, FlutterMonitorNode, one_line
+from .node import OUTPUT_QOS, FlutterMonitorNode, limit_blas_threads, one_line
 from .profile import FlightProfile, ProfileError, load_profile
 
 __all__ = ["Replayer", "Row", "run_main", "write_csv", "write_png"]
@@ -262,6 +262,7 @@ def run_main(argv: list[str] | None = None) -> int:
         print(f"flutter-monitor run: {one_line(exc)}", file=sys.stderr)
         return 2
 
+    limit_blas_threads(1)
     rclpy.init()
     node = replayer = None
     interrupted = False
