@@ -21,6 +21,7 @@ from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import ReliabilityPolicy  # noqa: E402
 from ros_probe import Probe, new_domain_id  # noqa: E402
 from sensor_msgs.msg import Temperature  # noqa: E402
+from std_msgs.msg import Float64  # noqa: E402
 
 from flutter_monitor.config import ConfigError, MonitorConfig, load_config  # noqa: E402
 from flutter_monitor.monitor import FlightCondition, FlutterMonitor, Status  # noqa: E402
@@ -173,8 +174,20 @@ def test_error_when_flutter_predicted(running, monitor) -> None:
         (dataclasses.replace(GOOD, mach=0.8), "mach"),
         (dataclasses.replace(GOOD, dynamic_pressure_pa=-5.0), "dynamic_pressure"),
         (dataclasses.replace(GOOD, t_leading_c=-400.0), "t_leading_c"),
+        (dataclasses.replace(GOOD, dynamic_pressure_pa=1e12), "dynamic_pressure"),
+        (dataclasses.replace(GOOD, mach=math.nan), "mach"),
+        (dataclasses.replace(GOOD, t_leading_c=5000.0, t_trailing_c=5000.0), ""),
     ],
-    ids=["nan_q", "inf_q", "mach_0.8", "negative_q", "below_absolute_zero"],
+    ids=[
+        "nan_q",
+        "inf_q",
+        "mach_0.8",
+        "negative_q",
+        "below_absolute_zero",
+        "absurd_q",
+        "nan_mach",
+        "far_outside_table",
+    ],
 )
 def test_bad_input_no_margin_error_then_recovery(running, bad, word) -> None:
     node, probe = running
@@ -301,3 +314,31 @@ def test_rate_limit_coalesces_to_newest(running, monitor) -> None:
     assert n >= 0.5 * 20.0 * elapsed, f"only {n} updates in {elapsed:.2f} s"
     # The deferred update works on the newest values.
     assert probe.margins[-1][1] == pytest.approx(monitor.update(last).margin, rel=1e-9)
+
+
+def test_one_input_at_a_time_updates_within_a_period(running, monitor) -> None:
+    """Inputs at different rates: a lone new value is used after at most one rate period."""
+    node, probe = running
+    _feed_until_margin(probe, GOOD)
+    for k in range(5):
+        c = dataclasses.replace(GOOD, dynamic_pressure_pa=45e3 + 1e3 * k)
+        n = len(probe.margins)
+        t0 = time.monotonic()
+        probe.pubs["dynamic_pressure"].publish(Float64(data=c.dynamic_pressure_pa))
+        assert probe.spin_until(lambda n=n: len(probe.margins) > n, 2.0)
+        assert probe.margins[-1][0] - t0 < 0.5
+        assert probe.margins[-1][1] == pytest.approx(monitor.update(c).margin, rel=1e-9)
+
+
+def test_same_inputs_same_outputs_whatever_the_history(running, monitor) -> None:
+    node, probe = running
+    first = _feed_until_margin(probe, GOOD)
+    for c in (
+        dataclasses.replace(GOOD, mach=4.5, t_leading_c=170.0),
+        dataclasses.replace(GOOD, mach=0.5),
+        dataclasses.replace(GOOD, dynamic_pressure_pa=math.nan),
+        dataclasses.replace(GOOD, mach=1.7, dynamic_pressure_pa=900e3),
+    ):
+        probe.publish(c.mach, c.dynamic_pressure_pa, c.t_leading_c, c.t_trailing_c)
+        probe.spin_for(0.05)
+    assert _feed_until_margin(probe, GOOD) == first

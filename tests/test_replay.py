@@ -1,0 +1,102 @@
+"""``flutter-monitor run`` (replay.run_main) end to end on a short profile, and the profile."""
+
+from __future__ import annotations
+
+import csv
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("rclpy")
+
+from ros_probe import new_domain_id  # noqa: E402
+
+from flutter_monitor.monitor import FlightCondition, FlutterMonitor  # noqa: E402
+from flutter_monitor.profile import ProfileError, load_profile  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+REPO = Path(__file__).resolve().parents[1]
+CONFIG = REPO / "config" / "flutter_monitor.yaml"
+
+SHORT = """\
+flight_profile:
+  rate_hz: 20.0
+  points:
+    - {t_s: 0.0, mach: 2.0, dynamic_pressure_pa: 1.0e+5,
+       leading_edge_temperature_c: 30.0, trailing_edge_temperature_c: 25.0}
+    - {t_s: 1.5, mach: 4.0, dynamic_pressure_pa: 2.0e+6,
+       leading_edge_temperature_c: 150.0, trailing_edge_temperature_c: 90.0}
+"""
+
+
+def test_default_profile_shrinks_the_margin() -> None:
+    """The shipped ascent goes from Mach 1.5 to 5, heats the leading edge, nears flutter."""
+    prof = load_profile(REPO / "config" / "flight_profile.yaml")
+    assert prof.mach.min() == pytest.approx(1.5) and prof.mach.max() == pytest.approx(5.0)
+    assert prof.t_leading_c.max() > prof.t_leading_c[0] + 100.0
+    assert 15.0 <= prof.duration_s <= 40.0
+    mon = FlutterMonitor.from_yaml(CONFIG)
+    margins = [mon.update(c).margin for _, c in list(prof.samples())[::10]]
+    assert margins[0] > 5.0
+    assert 0.0 < min(margins) < 0.32  # close to the boundary, WARN, but no flutter
+
+
+def test_bad_profile_is_reported(tmp_path: Path) -> None:
+    p = tmp_path / "p.yaml"
+    p.write_text(SHORT.replace("mach: 4.0", "mach: fast"))
+    with pytest.raises(ProfileError, match=r"points\[1\]\.mach"):
+        load_profile(p)
+
+
+def test_run_writes_csv_matching_the_engine(tmp_path: Path) -> None:
+    prof = tmp_path / "short.yaml"
+    prof.write_text(SHORT)
+    out = tmp_path / "out"
+    env = dict(os.environ, ROS_DOMAIN_ID=str(new_domain_id(70)), MPLBACKEND="Agg")
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "flutter_monitor.replay",
+            "--config",
+            str(CONFIG),
+            "--profile",
+            str(prof),
+            "--out",
+            str(out),
+            "--speed",
+            "2",
+        ],
+        cwd=REPO,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("t=")]
+    n = load_profile(prof).n_samples
+    assert len(lines) >= n - 2
+    assert "margin=" in lines[0] and "f1=" in lines[0] and "q_cr=" in lines[0]
+    with (out / "flutter_run.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == len(lines)
+    mon = FlutterMonitor.from_yaml(CONFIG)
+    for r in rows[:: max(1, len(rows) // 5)]:
+        c = FlightCondition(
+            float(r["mach"]),
+            float(r["dynamic_pressure_pa"]),
+            float(r["leading_edge_temperature_c"]),
+            float(r["trailing_edge_temperature_c"]),
+        )
+        assert float(r["margin"]) == pytest.approx(mon.update(c).margin, rel=1e-9)
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        return
+    assert (out / "flutter_run.png").stat().st_size > 1000
