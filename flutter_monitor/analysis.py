@@ -201,6 +201,7 @@ def flutter_analysis(
     else:
         kappa_b, modes_b = kappa, modes
     a_hat = modal_aero(model, modes_b)
-    result = coalescence_boundary(kappa_b, a_hat, cfg.lambda_max, cfg.imag_tolerance)
+    result = coalescence_boundary(kappa_b, a_hat, cfg.lambda_max, cfg.imag_tolerance,
+                                  kappa_max=float(kappa[-1]))
     freqs = model.omega_ref * np.sqrt(kappa) / (2.0 * np.pi)
     return FlutterAnalysis(kappa, freqs, result, kappa_b, modes_b, a_hat)

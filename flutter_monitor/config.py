@@ -144,21 +144,22 @@ class FlutterConfig:
     """Flutter-boundary search.
 
     ``lambda_max``: search limit on lambda; ``imag_tolerance``: an eigenvalue counts as
-    complex when ``|Im kappa| > imag_tolerance * max|kappa|``; ``n_modes``: structural modes
-    kept in the full-order modal flutter solve.
+    complex when ``|Im kappa| > imag_tolerance * |kappa|`` (growth rate over frequency above
+    ``imag_tolerance / 2``); ``n_modes``: structural modes of the full-order flutter basis
+    (enriched with twice as many Krylov vectors).
     """
 
     lambda_max: float = 5000.0
-    imag_tolerance: float = 1e-7
-    n_modes: int = 30
+    imag_tolerance: float = 1e-2
+    n_modes: int = 16
 
     def __post_init__(self) -> None:
         object.__setattr__(
             self, "lambda_max", _finite("flutter.lambda_max", self.lambda_max, positive=True)
         )
         tol = _finite("flutter.imag_tolerance", self.imag_tolerance, positive=True)
-        if tol >= 1e-2:
-            raise ConfigError(f"flutter.imag_tolerance: {tol!r} must be in (0, 0.01)")
+        if not 1e-9 <= tol <= 0.1:
+            raise ConfigError(f"flutter.imag_tolerance: {tol!r} must be in [1e-9, 0.1]")
         object.__setattr__(self, "imag_tolerance", tol)
         if isinstance(self.n_modes, bool) or int(self.n_modes) != self.n_modes:
             raise ConfigError(f"flutter.n_modes: {self.n_modes!r} must be an integer >= 6")

@@ -11,23 +11,41 @@ smallest ``lambda`` at which two real ``mu`` coalesce and turn complex.
 
 How the onset is decided (robust to round-off and degenerate pairs):
 
-1. **Complexity test.** An eigenvalue counts as complex only when
-   ``|Im mu| > imag_tolerance * max|mu|``. Round-off in an exactly
-   degenerate, uncoupled pair (e.g. the (1,2)/(2,1) modes of a square plate)
-   gives ``|Im mu| ~ 1e-15 max|mu|`` and so never triggers an onset.
-2. **Scan.** ``lambda`` is scanned from 0 on a grid whose step follows the
-   two-mode coalescence estimate of every mode pair, in chunks up to
+1. **Significance test.** An eigenvalue counts as complex only when
+   ``|Im mu| > imag_tolerance * |mu|`` (default ``1e-2``). Since the growth
+   rate over the frequency of a complex pair is ``Im mu / (2 Re mu)``, this
+   asks for an instability stronger than a modal damping ratio of
+   ``imag_tolerance / 2 = 0.5 %`` would absorb. Round-off in an exactly
+   degenerate, uncoupled pair (the (1,2)/(2,1) modes of a square plate, the
+   degenerate pairs of a +-45 degree plate) gives ``|Im mu| ~ 1e-13 |mu|``
+   and never triggers an onset; nor does the weak coalescence of a nearly
+   degenerate, weakly coupled pair: modes 7 and 8 of an SCSC square
+   [0/90]4 plate coalesce at lambda ~ 211 but their ``|Im mu| / |mu|`` stays
+   near ``1e-3`` up to the main (1,2) flutter at ~ 457, where it jumps past
+   ``0.2``. Such weak instabilities are absorbed by any structural damping.
+   The coalescence that does pass the test is reported at the point where the
+   pair turned complex, not where it passed the threshold.
+2. **Trust window.** Only eigenvalues with ``Re mu <= kappa_max`` (the
+   highest structural mode the basis holds exactly) are examined, so that
+   poorly resolved Ritz values of the enrichment vectors cannot create an
+   onset.
+3. **Scan.** ``lambda`` is scanned from 0 on a grid whose step follows the
+   two-mode coalescence estimate of every mode pair (the first chunk ends at
+   twice the smallest estimate), in chunks of doubling length up to
    ``lambda_max``; each chunk is one batched eigenvalue call.
-3. **No missed crossing.** For every adjacent pair ``k`` of sorted
+4. **No missed crossing.** For every adjacent pair ``k`` of sorted
    eigenvalues the signed discriminant ``d_k = Re((mu_(k+1) - mu_k)^2)``
    (positive for a real pair, ``-4 Im^2`` for a complex pair) is analytic
    in ``lambda`` through a coalescence. Where ``d_k`` has a local minimum
-   on the grid whose parabolic fit dips to zero or below, the interval is
-   rescanned finely, so a narrow complex bubble between grid points is not
-   missed; two eigenvalues that merely cross (uncoupled modes) stay real on
-   the fine grid and give no onset.
-4. **Root.** In the first interval with a complex pair, Brent's method on
-   ``d_k`` locates ``lambda_cr`` to ``1e-10`` relative.
+   on the grid whose parabolic fit dips clearly below zero, the interval is
+   rescanned finely, so a complex bubble between grid points is not missed;
+   two eigenvalues that merely cross (uncoupled modes) stay real on the fine
+   grid and give no onset.
+5. **Root.** In the first interval with a significant complex pair, the
+   zero of ``d_k`` (the coalescence itself) is located by safeguarded
+   quadratic interpolation to ``1e-10`` relative. If the pair was already
+   weakly complex at the interval's start, the onset reported is where
+   ``|Im mu| / |mu|`` reaches the tolerance.
 
 With damping the problem is quadratic, solved in state space, and the onset
 is where the largest growth rate ``Re s`` crosses zero.
@@ -36,6 +54,7 @@ is where the largest growth rate ``Re s`` crosses zero.
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -122,8 +141,9 @@ def _discriminants(mu: NDArray) -> NDArray:
 class _Problem:
     """``diag(kappa) + lam A_hat`` with evaluation counting."""
 
-    def __init__(self, kappa: NDArray, a_hat: NDArray, tol: float) -> None:
+    def __init__(self, kappa: NDArray, a_hat: NDArray, tol: float, kappa_max: float) -> None:
         self.kappa = kappa
+        self.kappa_max = kappa_max
         self.a_hat = a_hat
         self.diag = np.diag(kappa)
         self.tol = tol
@@ -147,12 +167,17 @@ class _Problem:
         return mu
 
     def complex_rows(self, mu: NDArray) -> NDArray:
-        """``(m, n)`` mask of eigenvalues that count as complex."""
-        scale = np.abs(mu).max(axis=-1, keepdims=True)
-        return np.abs(mu.imag) > self.tol * scale
+        """``(m, n)`` mask of eigenvalues that count as (significantly) complex."""
+        return (np.abs(mu.imag) > self.tol * np.abs(mu)) & (mu.real <= self.kappa_max)
 
     def disc(self, lam: float, k: int) -> float:
+        """Signed discriminant ``d_k`` of sorted pair ``k`` at ``lam``."""
         return float(_discriminants(self.eig(np.array([lam]))[0])[k])
+
+    def excess(self, lam: float, k: int) -> float:
+        """``max(|Im mu| / |mu|)`` of pair ``k`` minus the tolerance, at ``lam``."""
+        mu = self.eig(np.array([lam]))[0][k : k + 2]
+        return float(np.max(np.abs(mu.imag) / np.abs(mu))) - self.tol
 
 
 def _dips(lams: NDArray, d: NDArray) -> list[tuple[float, float]]:
@@ -200,11 +225,11 @@ def _first_complex(
     return None
 
 
-def _root(prob: _Problem, k: int, xs: list[float], ds: list[float], a: float, b: float,
+def _root(f: Callable[[float], float], xs: list[float], ds: list[float], a: float, b: float,
           rtol: float = 1e-10) -> float:
-    """Zero of ``d_k`` in ``[a, b]`` (``d_k(a) > 0 > d_k(b)``) by safeguarded interpolation.
+    """Zero of ``f`` in ``[a, b]`` (``f(a) > 0 > f(b)``) by safeguarded interpolation.
 
-    ``xs``, ``ds`` are known samples (the bracket ends among them). ``d_k`` is
+    ``xs``, ``ds`` are known samples (the bracket ends among them). ``f = d_k`` is
     analytic with a simple zero at a coalescence, so quadratic interpolation
     through the three newest samples converges superlinearly; secant and
     bisection steps keep it inside the bracket. Stops when the next step is
@@ -235,13 +260,13 @@ def _root(prob: _Problem, k: int, xs: list[float], ds: list[float], a: float, b:
                 cand = 0.5 * (a + b)
         if abs(cand - xs[-1]) <= tol or b - a <= tol:
             return float(cand)
-        f = prob.disc(cand, k)
+        fc = f(cand)
         xs.append(cand)
-        ds.append(f)
-        if f > 0.0:
-            a, fa = cand, f
-        elif f < 0.0:
-            b, fb = cand, f
+        ds.append(fc)
+        if fc > 0.0:
+            a, fa = cand, fc
+        elif fc < 0.0:
+            b, fb = cand, fc
         else:
             return float(cand)
     return 0.5 * (a + b)
@@ -251,21 +276,25 @@ def coalescence_boundary(
     kappa: NDArray,
     a_hat: NDArray,
     lambda_max: float,
-    imag_tolerance: float = 1e-7,
+    imag_tolerance: float = 1e-2,
+    kappa_max: float | None = None,
     n_grid: int = 8,
 ) -> FlutterResult:
-    """Smallest ``lambda`` where two eigenvalues of ``diag(kappa) + lambda A_hat`` coalesce.
+    """Smallest ``lambda`` where two eigenvalues of ``diag(kappa) + lambda A_hat`` coalesce
+    into a significantly complex pair (see the module docstring).
 
     Parameters
     ----------
-    kappa : ``(n,)`` nondimensional natural frequencies, ascending
+    kappa : ``(n,)`` nondimensional natural frequencies (Ritz values), ascending
     a_hat : ``(n, n)`` modal piston-theory matrix
     lambda_max : search limit
-    imag_tolerance : relative size of ``Im mu`` that counts as complex
+    imag_tolerance : ``|Im mu| / |mu|`` above which a pair counts as complex
+    kappa_max : trust window; eigenvalues with larger real part are ignored (default: all)
     n_grid : grid points per scan chunk
     """
     kappa = np.asarray(kappa, dtype=float)
-    prob = _Problem(kappa, np.asarray(a_hat, dtype=float), imag_tolerance)
+    kmax = float("inf") if kappa_max is None else float(kappa_max)
+    prob = _Problem(kappa, np.asarray(a_hat, dtype=float), imag_tolerance, kmax)
     est = two_mode_estimate(kappa, prob.a_hat)
     # The two-mode estimate is typically 10-30% low; the first chunk reaches twice it.
     hi = min(lambda_max, 2.0 * est) if np.isfinite(est) else lambda_max / 4.0
@@ -283,24 +312,43 @@ def coalescence_boundary(
     lams, mu, j = hit
     cplx = prob.complex_rows(mu[j : j + 1])[0]
     pairs = np.flatnonzero(cplx[:-1] & cplx[1:])
-    best: tuple[float, int] | None = None
-    for k in pairs:
-        k = int(k)
-        d = _discriminants(mu[: j + 1])[:, k]
-        if not (d[j - 1] > 0.0 and d[j] < 0.0):
-            continue
-        i0 = max(j - 2, 0)
-        xs = [float(x) for x in lams[i0 : j + 1]]
-        ds = [float(x) for x in d[i0 : j + 1]]
-        root = _root(prob, k, xs, ds, float(lams[j - 1]), float(lams[j]))
-        if best is None or root < best[0]:
-            best = (root, k)
-    if best is None:
-        k = int(pairs[0]) if pairs.size else 0
-        best = (float(lams[j]), k)
-    lam_cr, k = best
-    # The last evaluation lies within the root tolerance of lam_cr.
-    mu_cr = prob.last
+    if j == 0 or pairs.size == 0:
+        k = int(pairs[0]) if pairs.size else int(np.argmax(cplx))
+        k = min(k, kappa.size - 2)
+        lam_cr = float(lams[j])
+        mu_cr = mu[j]
+    else:
+        best: tuple[float, int] | None = None
+        for k in pairs:
+            k = int(k)
+            d = _discriminants(mu[: j + 1])[:, k]
+            if d[j - 1] > 0.0:
+                # Real at the interval start: the onset is the coalescence itself.
+                i0 = max(j - 2, 0)
+                while i0 < j - 1 and d[i0] <= 0.0:
+                    i0 += 1
+                xs = [float(x) for x in lams[i0 : j + 1]]
+                ds = [float(x) for x in d[i0 : j + 1]]
+                root = _root(lambda x, k=k: prob.disc(x, k), xs, ds, xs[-2], xs[-1])
+            elif j >= 2 and d[j - 2] > 0.0:
+                # Coalesced in the previous interval (e.g. on a grid point): report the
+                # coalescence itself.
+                xs = [float(lams[j - 2]), float(lams[j - 1])]
+                ds = [float(d[j - 2]), float(d[j - 1])]
+                root = _root(lambda x, k=k: prob.disc(x, k), xs, ds, xs[0], xs[1]) \
+                    if ds[1] < 0.0 else xs[1]
+            else:
+                # Long weakly complex: the onset is where it becomes significant.
+                ea = prob.excess(float(lams[j - 1]), k)
+                eb = prob.excess(float(lams[j]), k)
+                xs, ds = [float(lams[j - 1]), float(lams[j])], [-ea, -eb]
+                root = _root(lambda x, k=k: -prob.excess(x, k), xs, ds, xs[0], xs[1]) \
+                    if ea < 0.0 < eb else float(lams[j - 1])
+            if best is None or root < best[0]:
+                best = (root, k)
+        assert best is not None
+        lam_cr, k = best
+        mu_cr = prob.eig(np.array([lam_cr]))[0]
     kappa_cr = float(0.5 * (mu_cr[k].real + mu_cr[k + 1].real))
     return FlutterResult(True, float(lam_cr), kappa_cr, (k + 1, k + 2), lambda_max,
                          prob.evaluations)

@@ -243,6 +243,7 @@ class FlutterMonitor:
             )
             a_hat = phi.T @ self.reduced.a_hat @ phi
             a_w = phi_w.T @ self.reduced.a_hat @ phi_w
+            kappa_trust = float(kappa[cfg.reduced.flutter_modes - 1])
             g_hat = g_w = None
             if cfg.damping.enabled and cfg.damping.aerodynamic:
                 g_hat = self._reduced_g_hat(phi, float(c.mach))
@@ -252,6 +253,7 @@ class FlutterMonitor:
             kappa = fa.kappa
             kappa_f, a_hat = fa.kappa_basis, fa.a_hat
             k_w, a_w = np.diag(kappa_f), a_hat
+            kappa_trust = float(fa.kappa[-1])
             g_hat = g_w = None
             if cfg.damping.enabled and cfg.damping.aerodynamic:
                 g_hat = g_w = modal_aero_damping(model, fa.modes, float(c.mach),
@@ -271,7 +273,7 @@ class FlutterMonitor:
             damping_ratios = -s.real / np.maximum(np.abs(s), 1e-300)
         else:
             result = coalescence_boundary(kappa_f, a_hat, cfg.flutter.lambda_max,
-                                          cfg.flutter.imag_tolerance)
+                                          cfg.flutter.imag_tolerance, kappa_max=kappa_trust)
             mu = np.sort(np.linalg.eigvals(k_w + lam_now * a_w))[:N_REPORTED]
             freqs = model.omega_ref * np.sqrt(mu.astype(complex)).real / (2 * np.pi)
         return self._report(c, result, lam_now, beta, freqs, natural, damping_ratios,

@@ -1,0 +1,163 @@
+"""Command-line interface: ``flutter-monitor analyze | node | run | reproduce``.
+
+``analyze`` runs the full-order analysis (natural frequencies and flutter
+boundary, paper Eq 25-32) of the panel in a configuration file and prints a
+summary or, with ``--json``, one JSON object.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import math
+import sys
+from collections.abc import Sequence
+
+import numpy as np
+
+__all__ = ["main"]
+
+log = logging.getLogger(__name__)
+
+
+def _analyze(args: argparse.Namespace) -> int:
+    from .analysis import SingularPanelError, beta_of_mach, flutter_analysis
+    from .boundary import UnsupportedPanelError
+    from .config import ConfigError, load_config
+    from .materials import MaterialRangeError
+    from .model import PanelModel
+    from .thermal import LinearField
+
+    try:
+        cfg = load_config(args.config).panel
+    except ConfigError as exc:
+        print(f"flutter-monitor: configuration error: {exc}", file=sys.stderr)
+        return 2
+    if (args.mach is None) != (args.dynamic_pressure is None):
+        print("flutter-monitor: --mach and --dynamic-pressure go together", file=sys.stderr)
+        return 2
+    t0 = cfg.material.temperatures_c[0]
+    t_le = t0 if args.t_le is None else args.t_le
+    t_te = t_le if args.t_te is None else args.t_te
+    try:
+        model = PanelModel(cfg)
+        field = LinearField(t_le, t_te)
+        fa = flutter_analysis(model, field)
+    except (UnsupportedPanelError, SingularPanelError, MaterialRangeError, ValueError) as exc:
+        print(f"flutter-monitor: analysis failed: {exc}", file=sys.stderr)
+        return 3
+    res = fa.flutter
+    out: dict[str, object] = {
+        "config": str(args.config),
+        "t_leading_c": t_le,
+        "t_trailing_c": t_te,
+        "d_ref_nm": model.d_ref,
+        "flutter_found": res.found,
+        "lambda_cr": res.lambda_cr if res.found else None,
+        "kappa_cr": res.kappa_cr if res.found else None,
+        "coalescing_modes": list(res.modes) if res.modes else None,
+        "lambda_max": res.lambda_max,
+        "kappa": fa.kappa.tolist(),
+        "natural_frequencies_hz": fa.natural_frequencies_hz.tolist(),
+    }
+    if args.mach is not None:
+        try:
+            beta = beta_of_mach(args.mach, cfg.aero.beta)
+        except ValueError as exc:
+            print(f"flutter-monitor: --mach: {exc}", file=sys.stderr)
+            return 2
+        if not (math.isfinite(args.dynamic_pressure) and args.dynamic_pressure > 0):
+            print("flutter-monitor: --dynamic-pressure must be a finite value > 0 Pa",
+                  file=sys.stderr)
+            return 2
+        q = args.dynamic_pressure
+        lam = model.lambda_from_q(q, beta)
+        lam_cr = res.lambda_cr if res.found else res.lambda_max
+        q_cr = model.q_from_lambda(lam_cr, beta)
+        mu = fa.aeroelastic_kappa(lam)
+        freqs = model.omega_ref * np.sqrt(mu.astype(complex)).real / (2 * np.pi)
+        out.update(
+            mach=args.mach,
+            dynamic_pressure_pa=q,
+            beta=beta,
+            lambda_now=lam,
+            critical_dynamic_pressure_pa=q_cr,
+            margin=q_cr / q - 1.0,
+            eas_margin=math.sqrt(q_cr / q) - 1.0,
+            frequencies_hz=freqs[:12].tolist(),
+        )
+    if args.plot:
+        from .plots import plot_loci
+
+        plot_loci(fa, args.plot, title=f"{args.config}  T_LE={t_le:g} °C, T_TE={t_te:g} °C")
+        out["plot"] = str(args.plot)
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    print(f"panel: {args.config}   T_LE = {t_le:g} °C   T_TE = {t_te:g} °C")
+    print("kappa (nondimensional):   " + "  ".join(f"{k:10.2f}" for k in fa.kappa[:6]))
+    print("natural frequencies [Hz]: " + "  ".join(f"{f:10.2f}" for f in
+                                                    fa.natural_frequencies_hz[:6]))
+    if res.found:
+        print(f"flutter: lambda_cr = {res.lambda_cr:.3f}, kappa_cr = {res.kappa_cr:.2f}, "
+              f"modes {res.modes[0]} and {res.modes[1]} coalesce" if res.modes else "")
+    else:
+        print(f"flutter: none below lambda = {res.lambda_max:g}")
+    if args.mach is not None:
+        print(f"at Mach {args.mach:g}, q = {args.dynamic_pressure:g} Pa: lambda = "
+              f"{out['lambda_now']:.3f}, q_cr = {out['critical_dynamic_pressure_pa']:.6g} Pa, "
+              f"margin = {out['margin']:.4f}, EAS margin = {out['eas_margin']:.4f}")
+        print("aeroelastic frequencies [Hz]: " + "  ".join(
+            f"{f:9.2f}" for f in out["frequencies_hz"][:6]))  # type: ignore[index]
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="flutter-monitor", description=__doc__.splitlines()[0])
+    p.add_argument("-v", "--verbose", action="store_true", help="log at INFO level")
+    sub = p.add_subparsers(dest="command", required=True)
+    a = sub.add_parser("analyze", help="offline flutter analysis of a configuration")
+    a.add_argument("config", help="ROS-parameters YAML file (e.g. config/flutter_monitor.yaml)")
+    a.add_argument("--t-le", type=float, default=None, metavar="C",
+                   help="leading-edge temperature [°C] (default: first table temperature)")
+    a.add_argument("--t-te", type=float, default=None, metavar="C",
+                   help="trailing-edge temperature [°C] (default: the leading-edge one)")
+    a.add_argument("--mach", type=float, default=None, metavar="M", help="Mach number (> 1)")
+    a.add_argument("--dynamic-pressure", type=float, default=None, metavar="PA",
+                   help="dynamic pressure [Pa]; with --mach gives the margin")
+    a.add_argument("--json", action="store_true", help="print one JSON object")
+    a.add_argument("--plot", default=None, metavar="FILE", help="draw the eigenvalue loci (PNG)")
+    sub.add_parser("node", help="run the ROS 2 node (arguments pass to rclpy)", add_help=False)
+    sub.add_parser("run", help="main job: node plus flight-profile replay", add_help=False)
+    r = sub.add_parser("reproduce", help="recompute the paper's tables and figures")
+    r.add_argument("--out", default="docs", help="output folder")
+    r.add_argument("--fast", action="store_true", help="coarse subset (for tests)")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``flutter-monitor`` console script."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] == "node":
+        from .node import main as node_main
+
+        return node_main(argv[1:])
+    if argv and argv[0] == "run":
+        from .replay import run_main
+
+        return run_main(argv[1:])
+    args = _parser().parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
+                        format="%(levelname)s %(name)s: %(message)s")
+    if args.command == "analyze":
+        return _analyze(args)
+    if args.command == "reproduce":
+        from .reproduce import reproduce_main
+
+        return reproduce_main(args.out, fast=args.fast)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,25 @@
+"""Helpers to build test panels (importable from tests as ``panels``)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from flutter_monitor.config import MeshConfig, PanelConfig, PlateConfig
+from flutter_monitor.materials import PlyMaterial
+
+
+def isotropic_panel(boundary: str = "SSSS", n: int = 10, a: float = 0.3, b: float = 0.3,
+                    t: float = 0.003) -> PanelConfig:
+    """Isotropic aluminium-like plate, E = 70 GPa, nu = 0.3 (one ply)."""
+    e, nu = 70e9, 0.3
+    g = e / (2 * (1 + nu))
+    mat = PlyMaterial((20.0, 180.0), (e, e), (e, e), (g, g), (nu, nu), 2700.0)
+    return PanelConfig(PlateConfig(a, b, t, boundary, (0.0,)), mat, MeshConfig(n, n))
+
+
+def variant(cfg: PanelConfig, *, n: int | None = None, **plate) -> PanelConfig:
+    """A copy of ``cfg`` with plate fields and/or mesh size replaced."""
+    out = replace(cfg, plate=replace(cfg.plate, **plate)) if plate else cfg
+    if n is not None:
+        out = replace(out, mesh=MeshConfig(n, n))
+    return out
