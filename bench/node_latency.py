@@ -30,9 +30,9 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
-from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import Float64
 
 REPO = Path(__file__).resolve().parents[1]
@@ -97,7 +97,8 @@ class Probe:
                     "inputs_received",
                     "inputs_rejected",
                     "updates",
-                    "updates_deferred",
+                    "sync_waits",
+                    "rate_deferrals",
                     "updates_blocked",
                     "margins_published",
                     "outputs_withheld",

@@ -305,7 +305,8 @@ class FlutterMonitorNode(Node):
             "inputs_received": 0,
             "inputs_rejected": 0,
             "updates": 0,
-            "updates_deferred": 0,
+            "sync_waits": 0,
+            "rate_deferrals": 0,
             "updates_blocked": 0,
             "margins_published": 0,
             "outputs_withheld": 0,
@@ -447,12 +448,15 @@ class FlutterMonitorNode(Node):
         self._deferred_due = None
         self._try_update()
 
-    def _defer(self, due: float, now: float) -> None:
-        """Run :meth:`_try_update` at ``due`` (monotonic), unless armed for earlier."""
+    def _defer(self, due: float, now: float, why: str) -> None:
+        """Run :meth:`_try_update` at ``due`` (monotonic), unless armed for earlier.
+
+        ``why``: the count to increment, ``"sync_waits"`` or ``"rate_deferrals"``.
+        """
         if self._deferred_due is not None and self._deferred_due <= due:
             return
         self._deferred_due = due
-        self.counts["updates_deferred"] += 1
+        self.counts[why] += 1
         self._deferred.timer_period_ns = max(int((due - now) * 1e9), 1)
         self._deferred.reset()
 
@@ -468,11 +472,11 @@ class FlutterMonitorNode(Node):
                 self._partial_since = now
             due_sync = self._partial_since + period
             if now < due_sync:
-                self._defer(due_sync, now)
+                self._defer(due_sync, now, "sync_waits")
                 return
         due_rate = self._last_update + period
         if now < due_rate:
-            self._defer(due_rate, now)
+            self._defer(due_rate, now, "rate_deferrals")
             return
         self._new.clear()
         self._partial_since = None
