@@ -43,7 +43,7 @@ How the onset is decided (robust to round-off and degenerate pairs):
    grid and give no onset.
 5. **Root.** In the first interval with a significant complex pair, the
    zero of ``d_k`` (the coalescence itself) is located by safeguarded
-   quadratic interpolation to ``1e-10`` relative. If the pair was already
+   quadratic interpolation to ``1e-9`` relative. If the pair was already
    weakly complex at the interval's start, the onset reported is where
    ``|Im mu| / |mu|`` reaches the tolerance.
 
@@ -226,7 +226,7 @@ def _first_complex(
 
 
 def _root(f: Callable[[float], float], xs: list[float], ds: list[float], a: float, b: float,
-          rtol: float = 1e-10) -> float:
+          rtol: float = 1e-9) -> float:
     """Zero of ``f`` in ``[a, b]`` (``f(a) > 0 > f(b)``) by safeguarded interpolation.
 
     ``xs``, ``ds`` are known samples (the bracket ends among them). ``f = d_k`` is
@@ -348,7 +348,8 @@ def coalescence_boundary(
                 best = (root, k)
         assert best is not None
         lam_cr, k = best
-        mu_cr = prob.eig(np.array([lam_cr]))[0]
+        # The last evaluation lies within the root tolerance of lam_cr (for a single pair).
+        mu_cr = prob.last if pairs.size == 1 else prob.eig(np.array([lam_cr]))[0]
     kappa_cr = float(0.5 * (mu_cr[k].real + mu_cr[k + 1].real))
     return FlutterResult(True, float(lam_cr), kappa_cr, (k + 1, k + 2), lambda_max,
                          prob.evaluations)

@@ -177,6 +177,7 @@ class FlutterMonitor:
         self.reduced: ReducedModel | None = None
         if solver == "reduced":
             self.reduced = build_reduced_model(self.model)
+        self._s = np.arange(self.model.mesh.nx + 1) / self.model.mesh.nx
         self.precompute_time_s = time.perf_counter() - t0
         log.info("flutter monitor (%s) precomputed in %.3f s", solver, self.precompute_time_s)
 
@@ -216,8 +217,9 @@ class FlutterMonitor:
                 f"mach {c.mach:.3g} < {LOW_MACH_WARNING}: piston theory is outside its usual range"
             )
         field_ = LinearField(float(c.t_leading_c), float(c.t_trailing_c))
-        t_edges = field_.column_edges(model.mesh.nx)
-        props = model.material.properties(t_edges)
+        # Properties at the nx + 1 column boundaries (Eq 13); zones share them.
+        t_stations = field_.t_leading_c + (field_.t_trailing_c - field_.t_leading_c) * self._s
+        props = model.material.properties(t_stations)
         extrapolated = bool(np.any(props.extrapolated))
         if extrapolated:
             warnings.append(
@@ -227,7 +229,8 @@ class FlutterMonitor:
         beta = beta_of_mach(float(c.mach), cfg.aero.beta)
         lam_now = model.lambda_from_q(float(c.dynamic_pressure_pa), beta)
 
-        mu_buckle = thermal_buckling_factor(model, field_)
+        mu_buckle = (math.inf if cfg.thermal.inplane_edges == "free"
+                     else thermal_buckling_factor(model, field_))
         if mu_buckle <= 1.0:
             return MonitorReport(
                 Status.ERROR,
@@ -239,7 +242,7 @@ class FlutterMonitor:
 
         if self.reduced is not None:
             kappa, (kappa_f, phi), (k_w, phi_w) = self._reduced_basis(
-                reduced_stiffness(props), field_
+                _station_zones(reduced_stiffness(props)), field_
             )
             a_hat = phi.T @ self.reduced.a_hat @ phi
             a_w = phi_w.T @ self.reduced.a_hat @ phi_w
@@ -364,6 +367,11 @@ class FlutterMonitor:
             flutter_found=bool(result.found),
             extrapolated=extrapolated,
         )
+
+
+def _station_zones(q_stations: NDArray) -> NDArray:
+    """``(4, nx + 1)`` station values to ``(4, nx, 2)`` left/right column-edge values."""
+    return np.stack([q_stations[:, :-1], q_stations[:, 1:]], axis=-1)
 
 
 def _ritz_enriched(kappa: NDArray, krylov: NDArray, m: int) -> tuple[NDArray, NDArray]:
