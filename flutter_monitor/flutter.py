@@ -391,6 +391,7 @@ def damped_boundary(
     zeta: float,
     lambda_max: float,
     n_grid: int = 24,
+    kappa_max: float | None = None,
 ) -> FlutterResult:
     """Smallest ``lambda`` where the largest growth rate ``Re s`` turns positive.
 
@@ -398,14 +399,18 @@ def damped_boundary(
     marginal ``Re s = 0`` of the undamped structure at ``lambda = 0`` is no onset.
     """
     kappa = np.asarray(kappa, dtype=float)
-    tol = 1e-9 * float(np.sqrt(np.max(np.abs(kappa))))
+    diag = np.diag(kappa) if kappa.ndim == 2 else kappa
+    tol = 1e-9 * float(np.sqrt(np.max(np.abs(diag))))
+    kmax = float("inf") if kappa_max is None else float(kappa_max)
     counter = [0]
 
     def growth(lam: float) -> float:
         counter[0] += 1
-        return float(np.max(damped_eigenvalues(kappa, a_hat, g_hat, zeta, lam).real)) - tol
+        s = damped_eigenvalues(kappa, a_hat, g_hat, zeta, lam)
+        s = s[np.abs(s) ** 2 <= kmax]  # trust window, as for the undamped search
+        return float(np.max(s.real)) - tol
 
-    est = two_mode_estimate(kappa, a_hat)
+    est = two_mode_estimate(diag, a_hat)
     hi = min(lambda_max, 2.0 * est) if np.isfinite(est) else lambda_max
     grid = np.concatenate([np.linspace(0.0, hi, n_grid + 1)[1:],
                            np.linspace(hi, lambda_max, n_grid + 1)[1:] if hi < lambda_max else []])

@@ -49,7 +49,7 @@ from .laminate import reduced_stiffness
 from .materials import MaterialRangeError
 from .model import PanelModel
 from .reduced import ReducedModel, build_reduced_model
-from .thermal import LinearField
+from .thermal import LinearField, TemperatureField
 
 __all__ = ["FlightCondition", "FlutterMonitor", "MonitorReport", "Status"]
 
@@ -194,21 +194,32 @@ class FlutterMonitor:
         return cls(load_config(path).panel, solver)
 
     # ------------------------------------------------------------------ online
-    def update(self, condition: FlightCondition) -> MonitorReport:
-        """Evaluate one flight condition; never raises for bad flight data."""
+    def update(self, condition: FlightCondition, field: TemperatureField | None = None
+               ) -> MonitorReport:
+        """Evaluate one flight condition; never raises for bad flight data.
+
+        ``field`` optionally replaces the linear leading-to-trailing field (Eq 13) by
+        another distribution, e.g. a :class:`~flutter_monitor.thermal.ColumnField`
+        given per element column (the edge temperatures of ``condition`` are then
+        only validated).
+        """
         t0 = time.perf_counter()
         bad = _check_condition(condition)
+        if field is not None and not bad:
+            lo, hi = field.extremes(self.model.mesh.nx)
+            if not (math.isfinite(lo) and math.isfinite(hi)) or lo < -273.15:
+                bad.append(f"temperature field spans {lo:.6g} to {hi:.6g} °C: not physical")
         if bad:
             return MonitorReport(Status.ERROR, tuple(bad), condition,
                                  compute_time_s=time.perf_counter() - t0)
         try:
-            report = self._evaluate(condition)
+            report = self._evaluate(condition, field)
         except (MaterialRangeError, SingularPanelError, np.linalg.LinAlgError,
                 FloatingPointError, ValueError) as exc:
             report = MonitorReport(Status.ERROR, (str(exc),), condition)
         return _with_time(report, time.perf_counter() - t0)
 
-    def _evaluate(self, c: FlightCondition) -> MonitorReport:
+    def _evaluate(self, c: FlightCondition, field: TemperatureField | None) -> MonitorReport:
         cfg = self.config
         model = self.model
         warnings: list[str] = []
@@ -216,10 +227,16 @@ class FlutterMonitor:
             warnings.append(
                 f"mach {c.mach:.3g} < {LOW_MACH_WARNING}: piston theory is outside its usual range"
             )
-        field_ = LinearField(float(c.t_leading_c), float(c.t_trailing_c))
-        # Properties at the nx + 1 column boundaries (Eq 13); zones share them.
-        t_stations = field_.t_leading_c + (field_.t_trailing_c - field_.t_leading_c) * self._s
-        props = model.material.properties(t_stations)
+        if field is None:
+            field_: TemperatureField = LinearField(float(c.t_leading_c), float(c.t_trailing_c))
+            # Properties at the nx + 1 column boundaries (Eq 13); zones share them.
+            t_le, t_te = float(c.t_leading_c), float(c.t_trailing_c)
+            props = model.material.properties(t_le + (t_te - t_le) * self._s)
+            zone_q = _station_zones(reduced_stiffness(props))
+        else:
+            field_ = field
+            props = model.material.properties(field.column_edges(model.mesh.nx))
+            zone_q = reduced_stiffness(props)
         extrapolated = bool(np.any(props.extrapolated))
         if extrapolated:
             warnings.append(
@@ -242,7 +259,7 @@ class FlutterMonitor:
 
         if self.reduced is not None:
             kappa, (kappa_f, phi), (k_w, phi_w) = self._reduced_basis(
-                _station_zones(reduced_stiffness(props)), field_
+                zone_q, field_
             )
             a_hat = phi.T @ self.reduced.a_hat @ phi
             a_w = phi_w.T @ self.reduced.a_hat @ phi_w
@@ -267,7 +284,8 @@ class FlutterMonitor:
         if cfg.damping.enabled:
             zeta = cfg.damping.structural_ratio
             g = np.zeros_like(a_hat) if g_hat is None else g_hat
-            result = damped_boundary(kappa_f, a_hat, g, zeta, cfg.flutter.lambda_max)
+            result = damped_boundary(kappa_f, a_hat, g, zeta, cfg.flutter.lambda_max,
+                                     kappa_max=kappa_trust)
             gw = np.zeros_like(a_w) if g_w is None else g_w
             s = damped_eigenvalues(k_w, a_w, gw, zeta, lam_now)
             s = s[s.imag >= 0]
@@ -282,7 +300,7 @@ class FlutterMonitor:
         return self._report(c, result, lam_now, beta, freqs, natural, damping_ratios,
                             mu_buckle, extrapolated, warnings)
 
-    def _reduced_basis(self, zone_q: NDArray, field_: LinearField
+    def _reduced_basis(self, zone_q: NDArray, field_: TemperatureField
                        ) -> tuple[NDArray, tuple[NDArray, NDArray], tuple[NDArray, NDArray]]:
         """Reduced natural ``kappa`` ``(r,)``, the flutter basis and the frequency basis.
 
