@@ -59,7 +59,7 @@ def effective_stiffness(model: PanelModel, field: TemperatureField) -> sp.csr_ma
 def natural_modes(
     model: PanelModel, field: TemperatureField, n_modes: int = 12, *, prestress: bool = True
 ) -> tuple[NDArray, NDArray]:
-    """Lowest ``n_modes`` modes: ``kappa`` ``(n,)`` ascending and M-orthonormal modes ``(n_free, n)``.
+    """Lowest modes: ``kappa`` ``(n,)`` ascending and M-orthonormal modes ``(n_free, n)``.
 
     ``kappa = omega^2 rho t a^4 / D_ref`` (Eq 32).
     Raises :class:`SingularPanelError` if the stiffness is not positive definite.
@@ -71,8 +71,7 @@ def natural_modes(
     scale = float(abs(k.diagonal()).max() / abs(model.mass.diagonal()).max())
     sigma = -1e-8 * scale
     try:
-        vals, vecs = spla.eigsh(k.tocsc(), k=n_modes, M=model.mass.tocsc(), sigma=sigma,
-                                which="LM")
+        vals, vecs = spla.eigsh(k.tocsc(), k=n_modes, M=model.mass.tocsc(), sigma=sigma, which="LM")
     except (RuntimeError, spla.ArpackError) as exc:
         raise SingularPanelError(f"modal solve failed: {exc}") from None
     order = np.argsort(vals)
@@ -91,8 +90,9 @@ def modal_aero(model: PanelModel, modes: NDArray) -> NDArray:
     return model.rho_t * model.length_m * (modes.T @ (model.aero @ modes))
 
 
-def modal_aero_damping(model: PanelModel, modes: NDArray, mach: float, speed_of_sound: float,
-                       form: str) -> NDArray:
+def modal_aero_damping(
+    model: PanelModel, modes: NDArray, mach: float, speed_of_sound: float, form: str
+) -> NDArray:
     """Modal aerodynamic damping per unit ``lambda`` (nondimensional, Eq 17-18), ``(n, n)``.
 
     Dimensional damping is ``g_a C_a`` with ``g_a = lambda_bar (M^2 - 2) / ((M^2 - 1) V)``
@@ -139,8 +139,9 @@ def m_orthonormalize(mass: sp.spmatrix, vectors: NDArray, drop: float = 1e-10) -
     return np.linalg.solve(chol, v.T).T
 
 
-def orthonormal_ritz(model: PanelModel, k: sp.csr_matrix, vectors: NDArray
-                     ) -> tuple[NDArray, NDArray]:
+def orthonormal_ritz(
+    model: PanelModel, k: sp.csr_matrix, vectors: NDArray
+) -> tuple[NDArray, NDArray]:
     """M-orthonormal, K-diagonal basis of ``span(vectors)``: Ritz values (kappa) and vectors."""
     v = m_orthonormalize(model.mass, vectors)
     kr = v.T @ (k @ v) / model.omega_ref**2
@@ -148,8 +149,9 @@ def orthonormal_ritz(model: PanelModel, k: sp.csr_matrix, vectors: NDArray
     return kappa, v @ psi
 
 
-def krylov_vectors(k_lu: spla.SuperLU, a: sp.csr_matrix, start: NDArray, levels: int
-                   ) -> list[NDArray]:
+def krylov_vectors(
+    k_lu: spla.SuperLU, a: sp.csr_matrix, start: NDArray, levels: int
+) -> list[NDArray]:
     """``[start, K^-1 A start, (K^-1 A)^2 start, ...]`` (``levels`` products)."""
     out = [start]
     x = start
@@ -201,7 +203,8 @@ def flutter_analysis(
     else:
         kappa_b, modes_b = kappa, modes
     a_hat = modal_aero(model, modes_b)
-    result = coalescence_boundary(kappa_b, a_hat, cfg.lambda_max, cfg.imag_tolerance,
-                                  kappa_max=float(kappa[-1]))
+    result = coalescence_boundary(
+        kappa_b, a_hat, cfg.lambda_max, cfg.imag_tolerance, kappa_max=float(kappa[-1])
+    )
     freqs = model.omega_ref * np.sqrt(kappa) / (2.0 * np.pi)
     return FlutterAnalysis(kappa, freqs, result, kappa_b, modes_b, a_hat)

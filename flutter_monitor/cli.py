@@ -68,8 +68,9 @@ def _analyze(args: argparse.Namespace) -> int:
             print(f"flutter-monitor: --mach: {exc}", file=sys.stderr)
             return 2
         if not (math.isfinite(args.dynamic_pressure) and args.dynamic_pressure > 0):
-            print("flutter-monitor: --dynamic-pressure must be a finite value > 0 Pa",
-                  file=sys.stderr)
+            print(
+                "flutter-monitor: --dynamic-pressure must be a finite value > 0 Pa", file=sys.stderr
+            )
             return 2
         q = args.dynamic_pressure
         lam = model.lambda_from_q(q, beta)
@@ -97,19 +98,29 @@ def _analyze(args: argparse.Namespace) -> int:
         return 0
     print(f"panel: {args.config}   T_LE = {t_le:g} °C   T_TE = {t_te:g} °C")
     print("kappa (nondimensional):   " + "  ".join(f"{k:10.2f}" for k in fa.kappa[:6]))
-    print("natural frequencies [Hz]: " + "  ".join(f"{f:10.2f}" for f in
-                                                    fa.natural_frequencies_hz[:6]))
+    print(
+        "natural frequencies [Hz]: "
+        + "  ".join(f"{f:10.2f}" for f in fa.natural_frequencies_hz[:6])
+    )
     if res.found:
-        print(f"flutter: lambda_cr = {res.lambda_cr:.3f}, kappa_cr = {res.kappa_cr:.2f}, "
-              f"modes {res.modes[0]} and {res.modes[1]} coalesce" if res.modes else "")
+        print(
+            f"flutter: lambda_cr = {res.lambda_cr:.3f}, kappa_cr = {res.kappa_cr:.2f}, "
+            f"modes {res.modes[0]} and {res.modes[1]} coalesce"
+            if res.modes
+            else ""
+        )
     else:
         print(f"flutter: none below lambda = {res.lambda_max:g}")
     if args.mach is not None:
-        print(f"at Mach {args.mach:g}, q = {args.dynamic_pressure:g} Pa: lambda = "
-              f"{out['lambda_now']:.3f}, q_cr = {out['critical_dynamic_pressure_pa']:.6g} Pa, "
-              f"margin = {out['margin']:.4f}, EAS margin = {out['eas_margin']:.4f}")
-        print("aeroelastic frequencies [Hz]: " + "  ".join(
-            f"{f:9.2f}" for f in out["frequencies_hz"][:6]))  # type: ignore[index]
+        print(
+            f"at Mach {args.mach:g}, q = {args.dynamic_pressure:g} Pa: lambda = "
+            f"{out['lambda_now']:.3f}, q_cr = {out['critical_dynamic_pressure_pa']:.6g} Pa, "
+            f"margin = {out['margin']:.4f}, EAS margin = {out['eas_margin']:.4f}"
+        )
+        print(
+            "aeroelastic frequencies [Hz]: "
+            + "  ".join(f"{f:9.2f}" for f in out["frequencies_hz"][:6])
+        )  # type: ignore[index]
     return 0
 
 
@@ -119,13 +130,28 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     a = sub.add_parser("analyze", help="offline flutter analysis of a configuration")
     a.add_argument("config", help="ROS-parameters YAML file (e.g. config/flutter_monitor.yaml)")
-    a.add_argument("--t-le", type=float, default=None, metavar="C",
-                   help="leading-edge temperature [°C] (default: first table temperature)")
-    a.add_argument("--t-te", type=float, default=None, metavar="C",
-                   help="trailing-edge temperature [°C] (default: the leading-edge one)")
+    a.add_argument(
+        "--t-le",
+        type=float,
+        default=None,
+        metavar="C",
+        help="leading-edge temperature [°C] (default: first table temperature)",
+    )
+    a.add_argument(
+        "--t-te",
+        type=float,
+        default=None,
+        metavar="C",
+        help="trailing-edge temperature [°C] (default: the leading-edge one)",
+    )
     a.add_argument("--mach", type=float, default=None, metavar="M", help="Mach number (> 1)")
-    a.add_argument("--dynamic-pressure", type=float, default=None, metavar="PA",
-                   help="dynamic pressure [Pa]; with --mach gives the margin")
+    a.add_argument(
+        "--dynamic-pressure",
+        type=float,
+        default=None,
+        metavar="PA",
+        help="dynamic pressure [Pa]; with --mach gives the margin",
+    )
     a.add_argument("--json", action="store_true", help="print one JSON object")
     a.add_argument("--plot", default=None, metavar="FILE", help="draw the eigenvalue loci (PNG)")
     sub.add_parser("node", help="run the ROS 2 node (arguments pass to rclpy)", add_help=False)
@@ -148,8 +174,10 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         return run_main(argv[1:])
     args = _parser().parse_args(argv)
-    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
-                        format="%(levelname)s %(name)s: %(message)s")
+    logging.basicConfig(
+        level=logging.INFO if args.verbose else logging.WARNING,
+        format="%(levelname)s %(name)s: %(message)s",
+    )
     if args.command == "analyze":
         return _analyze(args)
     if args.command == "reproduce":

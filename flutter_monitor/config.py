@@ -189,9 +189,7 @@ class ThermalConfig:
         if self.stress_free_temperature_c is not None:
             t = _finite("thermal.stress_free_temperature_c", self.stress_free_temperature_c)
             if t < -273.15:
-                raise ConfigError(
-                    f"thermal.stress_free_temperature_c: {t!r} lies below -273.15 °C"
-                )
+                raise ConfigError(f"thermal.stress_free_temperature_c: {t!r} lies below -273.15 °C")
             object.__setattr__(self, "stress_free_temperature_c", t)
 
 
@@ -373,8 +371,11 @@ def config_from_mapping(params: dict[str, Any]) -> MonitorConfig:
     for sec in _REQUIRED:
         if sec not in params:
             raise ConfigError(f"{sec}: required section is missing")
-    built = {sec: _build_section(sec, cls, params[sec]) for sec, cls in _SECTIONS.items()
-             if sec in params}
+    built = {
+        sec: _build_section(sec, cls, params[sec])
+        for sec, cls in _SECTIONS.items()
+        if sec in params
+    }
     node = built.pop("monitor", NodeConfig())
     try:
         panel = PanelConfig(**built)

@@ -41,12 +41,15 @@ def _hermite_1d(xi: NDArray, h: float) -> tuple[NDArray, NDArray, NDArray]:
             [3 * x2 - 2 * x3, h * (-x2 + x3)],
         ]
     )
-    d1 = np.array(
-        [
-            [-6 * xi + 6 * x2, h * (1 - 4 * xi + 3 * x2)],
-            [6 * xi - 6 * x2, h * (-2 * xi + 3 * x2)],
-        ]
-    ) / h
+    d1 = (
+        np.array(
+            [
+                [-6 * xi + 6 * x2, h * (1 - 4 * xi + 3 * x2)],
+                [6 * xi - 6 * x2, h * (-2 * xi + 3 * x2)],
+            ]
+        )
+        / h
+    )
     d2 = np.array(
         [
             [-6 + 12 * xi, h * (-4 + 6 * xi)],

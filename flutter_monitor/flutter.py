@@ -155,8 +155,9 @@ class _Problem:
         self.evaluations += lams.size
         if lams.size == 1:
             # One matrix: call LAPACK directly (the batched wrapper costs more than geev).
-            wr, wi, _, _, info = _dgeev(lams[0] * self.a_hat + self.diag, compute_vl=0,
-                                        compute_vr=0, overwrite_a=1)
+            wr, wi, _, _, info = _dgeev(
+                lams[0] * self.a_hat + self.diag, compute_vl=0, compute_vr=0, overwrite_a=1
+            )
             if info != 0:
                 raise np.linalg.LinAlgError(f"dgeev failed (info={info})")
             mu = np.sort(wr + 1j * wi)[None, :]
@@ -225,8 +226,14 @@ def _first_complex(
     return None
 
 
-def _root(f: Callable[[float], float], xs: list[float], ds: list[float], a: float, b: float,
-          rtol: float = 1e-9) -> float:
+def _root(
+    f: Callable[[float], float],
+    xs: list[float],
+    ds: list[float],
+    a: float,
+    b: float,
+    rtol: float = 1e-9,
+) -> float:
     """Zero of ``f`` in ``[a, b]`` (``f(a) > 0 > f(b)``) by safeguarded interpolation.
 
     ``xs``, ``ds`` are known samples (the bracket ends among them). ``f = d_k`` is
@@ -307,8 +314,7 @@ def coalescence_boundary(
         lo, hi = hi, min(lambda_max, 2.0 * hi)
         mu_lo = prob.last
     if hit is None:
-        return FlutterResult(False, float("nan"), float("nan"), None, lambda_max,
-                             prob.evaluations)
+        return FlutterResult(False, float("nan"), float("nan"), None, lambda_max, prob.evaluations)
     lams, mu, j = hit
     cplx = prob.complex_rows(mu[j : j + 1])[0]
     pairs = np.flatnonzero(cplx[:-1] & cplx[1:])
@@ -335,15 +341,21 @@ def coalescence_boundary(
                 # coalescence itself.
                 xs = [float(lams[j - 2]), float(lams[j - 1])]
                 ds = [float(d[j - 2]), float(d[j - 1])]
-                root = _root(lambda x, k=k: prob.disc(x, k), xs, ds, xs[0], xs[1]) \
-                    if ds[1] < 0.0 else xs[1]
+                root = (
+                    _root(lambda x, k=k: prob.disc(x, k), xs, ds, xs[0], xs[1])
+                    if ds[1] < 0.0
+                    else xs[1]
+                )
             else:
                 # Long weakly complex: the onset is where it becomes significant.
                 ea = prob.excess(float(lams[j - 1]), k)
                 eb = prob.excess(float(lams[j]), k)
                 xs, ds = [float(lams[j - 1]), float(lams[j])], [-ea, -eb]
-                root = _root(lambda x, k=k: -prob.excess(x, k), xs, ds, xs[0], xs[1]) \
-                    if ea < 0.0 < eb else float(lams[j - 1])
+                root = (
+                    _root(lambda x, k=k: -prob.excess(x, k), xs, ds, xs[0], xs[1])
+                    if ea < 0.0 < eb
+                    else float(lams[j - 1])
+                )
             if best is None or root < best[0]:
                 best = (root, k)
         assert best is not None
@@ -351,8 +363,9 @@ def coalescence_boundary(
         # The last evaluation lies within the root tolerance of lam_cr (for a single pair).
         mu_cr = prob.last if pairs.size == 1 else prob.eig(np.array([lam_cr]))[0]
     kappa_cr = float(0.5 * (mu_cr[k].real + mu_cr[k + 1].real))
-    return FlutterResult(True, float(lam_cr), kappa_cr, (k + 1, k + 2), lambda_max,
-                         prob.evaluations)
+    return FlutterResult(
+        True, float(lam_cr), kappa_cr, (k + 1, k + 2), lambda_max, prob.evaluations
+    )
 
 
 def damped_eigenvalues(
@@ -412,8 +425,12 @@ def damped_boundary(
 
     est = two_mode_estimate(diag, a_hat)
     hi = min(lambda_max, 2.0 * est) if np.isfinite(est) else lambda_max
-    grid = np.concatenate([np.linspace(0.0, hi, n_grid + 1)[1:],
-                           np.linspace(hi, lambda_max, n_grid + 1)[1:] if hi < lambda_max else []])
+    grid = np.concatenate(
+        [
+            np.linspace(0.0, hi, n_grid + 1)[1:],
+            np.linspace(hi, lambda_max, n_grid + 1)[1:] if hi < lambda_max else [],
+        ]
+    )
     prev = 0.0
     for lam in grid:
         if growth(lam) > 0.0:
@@ -425,7 +442,8 @@ def damped_boundary(
             root = brentq(growth, lo, lam, xtol=1e-12 * lam, rtol=1e-12, maxiter=100)
             s = damped_eigenvalues(kappa, a_hat, g_hat, zeta, root)
             unstable = s[np.argmax(s.real)]
-            return FlutterResult(True, float(root), float(abs(unstable) ** 2), None, lambda_max,
-                                 counter[0])
+            return FlutterResult(
+                True, float(root), float(abs(unstable) ** 2), None, lambda_max, counter[0]
+            )
         prev = lam
     return FlutterResult(False, float("nan"), float("nan"), None, lambda_max, counter[0])

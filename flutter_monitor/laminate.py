@@ -95,7 +95,7 @@ def ply_interfaces(n_plies: int, thickness_m: float) -> NDArray:
 
 
 def layup_matrices(layup_deg: ArrayLike, thickness_m: float) -> NDArray:
-    """Layup matrices ``G_p`` with ``[[A, B], [B, D]] = sum_p Q_p G_p`` (Eq 11), shape ``(4, 6, 6)``."""
+    """Layup matrices ``G_p``: ``[[A, B], [B, D]] = sum_p Q_p G_p`` (Eq 11), ``(4, 6, 6)``."""
     angles = np.asarray(layup_deg, dtype=float).ravel()
     z = ply_interfaces(angles.size, thickness_m)
     g = np.zeros((4, 6, 6))

@@ -122,9 +122,7 @@ class PlyMaterial:
         if not np.all(np.isfinite(t)):
             raise ValueError(f"material.temperatures_c: {t.tolist()} contains non-finite values")
         if np.any(np.diff(t) <= 0.0):
-            raise ValueError(
-                f"material.temperatures_c: {t.tolist()} must be strictly increasing"
-            )
+            raise ValueError(f"material.temperatures_c: {t.tolist()} must be strictly increasing")
         if np.any(t < -273.15):
             raise ValueError(
                 f"material.temperatures_c: {t.tolist()} lies below absolute zero (-273.15 °C)"

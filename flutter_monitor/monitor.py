@@ -182,8 +182,9 @@ class FlutterMonitor:
         log.info("flutter monitor (%s) precomputed in %.3f s", solver, self.precompute_time_s)
 
     @classmethod
-    def from_config(cls, config: MonitorConfig | PanelConfig, solver: str = "reduced"
-                    ) -> FlutterMonitor:
+    def from_config(
+        cls, config: MonitorConfig | PanelConfig, solver: str = "reduced"
+    ) -> FlutterMonitor:
         """Build from a loaded configuration."""
         panel = config.panel if isinstance(config, MonitorConfig) else config
         return cls(panel, solver)
@@ -194,8 +195,9 @@ class FlutterMonitor:
         return cls(load_config(path).panel, solver)
 
     # ------------------------------------------------------------------ online
-    def update(self, condition: FlightCondition, field: TemperatureField | None = None
-               ) -> MonitorReport:
+    def update(
+        self, condition: FlightCondition, field: TemperatureField | None = None
+    ) -> MonitorReport:
         """Evaluate one flight condition; never raises for bad flight data.
 
         ``field`` optionally replaces the linear leading-to-trailing field (Eq 13) by
@@ -210,12 +212,18 @@ class FlutterMonitor:
             if not (math.isfinite(lo) and math.isfinite(hi)) or lo < -273.15:
                 bad.append(f"temperature field spans {lo:.6g} to {hi:.6g} °C: not physical")
         if bad:
-            return MonitorReport(Status.ERROR, tuple(bad), condition,
-                                 compute_time_s=time.perf_counter() - t0)
+            return MonitorReport(
+                Status.ERROR, tuple(bad), condition, compute_time_s=time.perf_counter() - t0
+            )
         try:
             report = self._evaluate(condition, field)
-        except (MaterialRangeError, SingularPanelError, np.linalg.LinAlgError,
-                FloatingPointError, ValueError) as exc:
+        except (
+            MaterialRangeError,
+            SingularPanelError,
+            np.linalg.LinAlgError,
+            FloatingPointError,
+            ValueError,
+        ) as exc:
             report = MonitorReport(Status.ERROR, (str(exc),), condition)
         return _with_time(report, time.perf_counter() - t0)
 
@@ -246,21 +254,26 @@ class FlutterMonitor:
         beta = beta_of_mach(float(c.mach), cfg.aero.beta)
         lam_now = model.lambda_from_q(float(c.dynamic_pressure_pa), beta)
 
-        mu_buckle = (math.inf if cfg.thermal.inplane_edges == "free"
-                     else thermal_buckling_factor(model, field_))
+        mu_buckle = (
+            math.inf
+            if cfg.thermal.inplane_edges == "free"
+            else thermal_buckling_factor(model, field_)
+        )
         if mu_buckle <= 1.0:
             return MonitorReport(
                 Status.ERROR,
-                (f"thermally buckled (buckling factor {mu_buckle:.3g} <= 1): linear flutter "
-                 "result invalid",),
-                c, lambda_now=lam_now, thermal_buckling_factor=mu_buckle,
+                (
+                    f"thermally buckled (buckling factor {mu_buckle:.3g} <= 1): linear flutter "
+                    "result invalid",
+                ),
+                c,
+                lambda_now=lam_now,
+                thermal_buckling_factor=mu_buckle,
                 extrapolated=extrapolated,
             )
 
         if self.reduced is not None:
-            kappa, (kappa_f, phi), (k_w, phi_w) = self._reduced_basis(
-                zone_q, field_
-            )
+            kappa, (kappa_f, phi), (k_w, phi_w) = self._reduced_basis(zone_q, field_)
             a_hat = phi.T @ self.reduced.a_hat @ phi
             a_w = phi_w.T @ self.reduced.a_hat @ phi_w
             kappa_trust = float(kappa[cfg.reduced.flutter_modes - 1])
@@ -276,16 +289,18 @@ class FlutterMonitor:
             kappa_trust = float(fa.kappa[-1])
             g_hat = g_w = None
             if cfg.damping.enabled and cfg.damping.aerodynamic:
-                g_hat = g_w = modal_aero_damping(model, fa.modes, float(c.mach),
-                                                 cfg.aero.speed_of_sound_m_s, cfg.aero.beta)
+                g_hat = g_w = modal_aero_damping(
+                    model, fa.modes, float(c.mach), cfg.aero.speed_of_sound_m_s, cfg.aero.beta
+                )
         natural = model.omega_ref * np.sqrt(np.maximum(kappa[:N_REPORTED], 0.0)) / (2 * np.pi)
 
         damping_ratios = None
         if cfg.damping.enabled:
             zeta = cfg.damping.structural_ratio
             g = np.zeros_like(a_hat) if g_hat is None else g_hat
-            result = damped_boundary(kappa_f, a_hat, g, zeta, cfg.flutter.lambda_max,
-                                     kappa_max=kappa_trust)
+            result = damped_boundary(
+                kappa_f, a_hat, g, zeta, cfg.flutter.lambda_max, kappa_max=kappa_trust
+            )
             gw = np.zeros_like(a_w) if g_w is None else g_w
             s = damped_eigenvalues(k_w, a_w, gw, zeta, lam_now)
             s = s[s.imag >= 0]
@@ -293,15 +308,31 @@ class FlutterMonitor:
             freqs = model.omega_ref * s.imag / (2 * np.pi)
             damping_ratios = -s.real / np.maximum(np.abs(s), 1e-300)
         else:
-            result = coalescence_boundary(kappa_f, a_hat, cfg.flutter.lambda_max,
-                                          cfg.flutter.imag_tolerance, kappa_max=kappa_trust)
+            result = coalescence_boundary(
+                kappa_f,
+                a_hat,
+                cfg.flutter.lambda_max,
+                cfg.flutter.imag_tolerance,
+                kappa_max=kappa_trust,
+            )
             mu = np.sort(np.linalg.eigvals(k_w + lam_now * a_w))[:N_REPORTED]
             freqs = model.omega_ref * np.sqrt(mu.astype(complex)).real / (2 * np.pi)
-        return self._report(c, result, lam_now, beta, freqs, natural, damping_ratios,
-                            mu_buckle, extrapolated, warnings)
+        return self._report(
+            c,
+            result,
+            lam_now,
+            beta,
+            freqs,
+            natural,
+            damping_ratios,
+            mu_buckle,
+            extrapolated,
+            warnings,
+        )
 
-    def _reduced_basis(self, zone_q: NDArray, field_: TemperatureField
-                       ) -> tuple[NDArray, tuple[NDArray, NDArray], tuple[NDArray, NDArray]]:
+    def _reduced_basis(
+        self, zone_q: NDArray, field_: TemperatureField
+    ) -> tuple[NDArray, tuple[NDArray, NDArray], tuple[NDArray, NDArray]]:
         """Reduced natural ``kappa`` ``(r,)``, the flutter basis and the frequency basis.
 
         Both bases are the lowest modes ``Phi_m`` of the reduced stiffness enriched
@@ -342,9 +373,19 @@ class FlutterMonitor:
         model = self.model
         return (model.d_ref / model.length_m**3) * factor * ca / model.omega_ref
 
-    def _report(self, c: FlightCondition, result: FlutterResult, lam_now: float, beta: float,
-                freqs: NDArray, natural: NDArray, damping: NDArray | None, mu_buckle: float,
-                extrapolated: bool, warnings: list[str]) -> MonitorReport:
+    def _report(
+        self,
+        c: FlightCondition,
+        result: FlutterResult,
+        lam_now: float,
+        beta: float,
+        freqs: NDArray,
+        natural: NDArray,
+        damping: NDArray | None,
+        mu_buckle: float,
+        extrapolated: bool,
+        warnings: list[str],
+    ) -> MonitorReport:
         q = float(c.dynamic_pressure_pa)
         reasons = list(warnings)
         if result.found:

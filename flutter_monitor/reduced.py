@@ -24,9 +24,8 @@ import logging
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
-
 import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
 
 from .analysis import krylov_vectors, m_orthonormalize, natural_modes
 from .config import ReducedConfig
@@ -45,8 +44,10 @@ def training_fields(cfg: ReducedConfig) -> list[TemperatureField]:
     fields: list[TemperatureField] = [UniformField(lo), UniformField(mid), UniformField(hi)]
     if g > 0:
         for centre in (lo + 0.25 * (hi - lo), hi - 0.25 * (hi - lo)):
-            fields += [LinearField(centre + 0.5 * g, centre - 0.5 * g),
-                       LinearField(centre - 0.5 * g, centre + 0.5 * g)]
+            fields += [
+                LinearField(centre + 0.5 * g, centre - 0.5 * g),
+                LinearField(centre - 0.5 * g, centre + 0.5 * g),
+            ]
     return fields
 
 

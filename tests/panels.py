@@ -8,8 +8,9 @@ from flutter_monitor.config import MeshConfig, PanelConfig, PlateConfig
 from flutter_monitor.materials import PlyMaterial
 
 
-def isotropic_panel(boundary: str = "SSSS", n: int = 10, a: float = 0.3, b: float = 0.3,
-                    t: float = 0.003) -> PanelConfig:
+def isotropic_panel(
+    boundary: str = "SSSS", n: int = 10, a: float = 0.3, b: float = 0.3, t: float = 0.003
+) -> PanelConfig:
     """Isotropic aluminium-like plate, E = 70 GPa, nu = 0.3 (one ply)."""
     e, nu = 70e9, 0.3
     g = e / (2 * (1 + nu))

@@ -45,9 +45,17 @@ def _set(section, key, value):
         (lambda p: p["plate"].pop("width_m"), "plate.width_m: required key is missing"),
         (lambda p: p.pop("material"), "material: required section is missing"),
     ],
-    ids=["negative-thickness", "unequal-tables", "unknown-edge", "non-increasing-T",
-         "unknown-key", "mesh-too-coarse", "bad-inplane-edges", "missing-key",
-         "missing-section"],
+    ids=[
+        "negative-thickness",
+        "unequal-tables",
+        "unknown-edge",
+        "non-increasing-T",
+        "unknown-key",
+        "mesh-too-coarse",
+        "bad-inplane-edges",
+        "missing-key",
+        "missing-section",
+    ],
 )
 def test_invalid_configuration_names_parameter_and_value(tmp_path, edit, needle):
     with pytest.raises(ConfigError) as exc:
@@ -73,17 +81,40 @@ def test_minimal_file_is_complete(default_panel):
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "flutter_monitor.cli", *args],
-                          capture_output=True, text=True, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "flutter_monitor.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
 
 
 def test_analyze_json_matches_library(default_panel):
-    out = _cli("analyze", str(DEFAULT_YAML), "--t-le", "180", "--t-te", "90", "--mach", "3",
-               "--dynamic-pressure", "40000", "--json")
+    out = _cli(
+        "analyze",
+        str(DEFAULT_YAML),
+        "--t-le",
+        "180",
+        "--t-te",
+        "90",
+        "--mach",
+        "3",
+        "--dynamic-pressure",
+        "40000",
+        "--json",
+    )
     assert out.returncode == 0, out.stderr
     doc = json.loads(out.stdout)
-    for key in ("lambda_cr", "kappa_cr", "coalescing_modes", "kappa", "natural_frequencies_hz",
-                "critical_dynamic_pressure_pa", "margin", "frequencies_hz"):
+    for key in (
+        "lambda_cr",
+        "kappa_cr",
+        "coalescing_modes",
+        "kappa",
+        "natural_frequencies_hz",
+        "critical_dynamic_pressure_pa",
+        "margin",
+        "frequencies_hz",
+    ):
         assert key in doc
     assert len(doc["kappa"]) >= 6 and len(doc["natural_frequencies_hz"]) >= 6
     from flutter_monitor.thermal import LinearField

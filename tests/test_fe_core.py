@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
+from panels import variant
 
 from flutter_monitor.analysis import natural_modes
 from flutter_monitor.boundary import UnsupportedPanelError
@@ -14,8 +15,6 @@ from flutter_monitor.laminate import layup_matrices, reduced_stiffness
 from flutter_monitor.materials import PlyMaterial
 from flutter_monitor.model import PanelModel
 from flutter_monitor.thermal import LinearField, UniformField
-
-from panels import variant
 
 # Srinivasan and Babu's strongly orthotropic ply (paper, Table 1 material).
 SB = PlyMaterial((20.0, 180.0), (213.8e9,) * 2, (18.6e9,) * 2, (5.165e9,) * 2, (0.28,) * 2, 1920.0)
@@ -119,7 +118,9 @@ def test_stiffness_is_the_sum_of_zone_components(default_panel):
     k = model.stiffness(field)
     total = sum(
         q[p, col, h] * model.stiffness_component(col, h, p)
-        for col in range(4) for h in range(2) for p in range(4)
+        for col in range(4)
+        for h in range(2)
+        for p in range(4)
     )
     assert abs(total - k).max() < 1e-12 * abs(k).max()
 
@@ -132,8 +133,12 @@ def test_unsupported_panel_is_reported(default_panel):
 
 @pytest.mark.parametrize(
     "layup, b",
-    [((0.0, 90.0, 90.0, 0.0), 0.3), ((0.0,), 0.3), ((90.0, 0.0, 0.0, 90.0), 0.45),
-     ((0.0, 90.0, 0.0, 0.0, 90.0, 0.0), 0.24)],
+    [
+        ((0.0, 90.0, 90.0, 0.0), 0.3),
+        ((0.0,), 0.3),
+        ((90.0, 0.0, 0.0, 90.0), 0.45),
+        ((0.0, 90.0, 0.0, 0.0, 90.0, 0.0), 0.24),
+    ],
     ids=["0-90-90-0-square", "unidirectional-square", "90-0-0-90-ar0.67", "0-90-0s-ar1.25"],
 )
 def test_specially_orthotropic_frequencies_match_navier(layup, b, default_panel):

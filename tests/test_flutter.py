@@ -35,8 +35,14 @@ def test_isotropic_square_plate_classic_values(boundary, ref):
         (dict(), UniformField(180.0), 289.84),
         (dict(), UniformField(300.0), 248.49),
     ],
-    ids=["table3-8-layers", "table4-ar0.5", "table4-ar2", "table7-100C", "table7-180C",
-         "table7-300C"],
+    ids=[
+        "table3-8-layers",
+        "table4-ar0.5",
+        "table4-ar2",
+        "table7-100C",
+        "table7-180C",
+        "table7-300C",
+    ],
 )
 def test_paper_flutter_boundaries(default_panel, plate, field, ref):
     fa = flutter_analysis(PanelModel(variant(default_panel, **plate)), field)
@@ -78,8 +84,12 @@ OTHER = [
 def test_other_configurations_against_converged_reference(default_panel, plate, field):
     """10 x 10 within 1 % of a 20 x 20 reference; refinement moves toward it."""
     field = field or T20
-    lam = {n: flutter_analysis(PanelModel(variant(default_panel, n=n, **plate)), field)
-           .flutter.lambda_cr for n in (6, 10, 20)}
+    lam = {
+        n: flutter_analysis(
+            PanelModel(variant(default_panel, n=n, **plate)), field
+        ).flutter.lambda_cr
+        for n in (6, 10, 20)
+    }
     err10 = abs(lam[10] / lam[20] - 1)
     err6 = abs(lam[6] / lam[20] - 1)
     assert np.isfinite(lam[20])
@@ -91,15 +101,24 @@ def test_lambda_cr_mesh_convergence(default_panel):
     """lambda_cr converges at (at least) second order toward the 24 x 24 value."""
     ref = flutter_analysis(PanelModel(variant(default_panel, n=24)), T20).flutter.lambda_cr
     ns = np.array([4, 6, 8, 12])
-    errs = np.array([abs(flutter_analysis(PanelModel(variant(default_panel, n=int(n))), T20)
-                         .flutter.lambda_cr / ref - 1) for n in ns])
+    errs = np.array(
+        [
+            abs(
+                flutter_analysis(
+                    PanelModel(variant(default_panel, n=int(n))), T20
+                ).flutter.lambda_cr
+                / ref
+                - 1
+            )
+            for n in ns
+        ]
+    )
     slope = -np.polyfit(np.log(ns), np.log(errs), 1)[0]
     assert slope > 2.0, (errs, slope)
     assert errs[-1] < 1e-3
 
 
-@pytest.mark.parametrize("layup", [(0.0, 90.0) * 4, (45.0, -45.0) * 4],
-                         ids=["cross-ply", "pm45"])
+@pytest.mark.parametrize("layup", [(0.0, 90.0) * 4, (45.0, -45.0) * 4], ids=["cross-ply", "pm45"])
 def test_onset_verified_on_the_full_system(default_panel, layup):
     """Independent check: the full FE eigenproblem (no modal basis) is real just below
     lambda_cr and has a complex pair just above it, near kappa_cr."""

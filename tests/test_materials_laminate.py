@@ -39,8 +39,13 @@ def test_two_point_table_is_eq12():
 
 
 def test_multi_point_table_is_piecewise_linear():
-    m = _mat(temperatures_c=(0.0, 100.0, 200.0), e1_pa=(60e9, 50e9, 30e9),
-             e2_pa=(20e9,) * 3, g12_pa=(10e9,) * 3, nu12=(0.3,) * 3)
+    m = _mat(
+        temperatures_c=(0.0, 100.0, 200.0),
+        e1_pa=(60e9, 50e9, 30e9),
+        e2_pa=(20e9,) * 3,
+        g12_pa=(10e9,) * 3,
+        nu12=(0.3,) * 3,
+    )
     p = m.properties(np.array([50.0, 150.0, 250.0, -50.0]))
     np.testing.assert_allclose(p.e1, [55e9, 40e9, 20e9, 65e9])
     np.testing.assert_array_equal(p.extrapolated, [False, False, True, True])
@@ -59,8 +64,10 @@ def test_extrapolated_modulus_below_zero_is_an_error():
         (dict(e1_pa=(62e9, 53e9, 40e9)), "one entry per temperature"),
         (dict(g12_pa=(17e9, -1.0)), "must be > 0"),
         (dict(density_kg_m3=-5.0), "density_kg_m3"),
-        (dict(temperatures_c=(20.0,), e1_pa=(1.0,), e2_pa=(1.0,), g12_pa=(1.0,), nu12=(0.2,)),
-         "at least two"),
+        (
+            dict(temperatures_c=(20.0,), e1_pa=(1.0,), e2_pa=(1.0,), g12_pa=(1.0,), nu12=(0.2,)),
+            "at least two",
+        ),
     ],
     ids=["non-increasing", "unequal-length", "negative-modulus", "negative-density", "one-point"],
 )
@@ -116,8 +123,14 @@ def test_symmetric_layup_has_no_coupling_and_layup_map_is_linear():
 def test_thermal_resultants_isotropic():
     """Free expansion resultant N_T = E t alpha dT / (1 - nu), M_T = 0 for a symmetric plate."""
     e, nu, alpha, t = 70e9, 0.3, 2.3e-5, 0.003
-    m = _mat(e1_pa=(e, e), e2_pa=(e, e), g12_pa=(e / 2.6, e / 2.6), nu12=(nu, nu),
-             alpha1_per_c=(alpha, alpha), alpha2_per_c=(alpha, alpha))
+    m = _mat(
+        e1_pa=(e, e),
+        e2_pa=(e, e),
+        g12_pa=(e / 2.6, e / 2.6),
+        nu12=(nu, nu),
+        alpha1_per_c=(alpha, alpha),
+        alpha2_per_c=(alpha, alpha),
+    )
     h = thermal_resultant_matrices((0.0, 90.0, 90.0, 0.0), t)
     props = m.properties(np.array(120.0))
     q = reduced_stiffness(props)

@@ -27,8 +27,11 @@ def _random_conditions(n: int, seed: int = 2026) -> list[FlightCondition]:
     for _ in range(n):
         mean = rng.uniform(20.0, 300.0)
         diff = rng.uniform(-200.0, 200.0)
-        out.append(FlightCondition(rng.uniform(1.2, 6.0), rng.uniform(5e3, 2e5),
-                                   mean + diff / 2, mean - diff / 2))
+        out.append(
+            FlightCondition(
+                rng.uniform(1.2, 6.0), rng.uniform(5e3, 2e5), mean + diff / 2, mean - diff / 2
+            )
+        )
     return out
 
 
@@ -40,10 +43,12 @@ def test_reduced_path_matches_full_path_on_200_conditions(monitors):
         r, f = red.update(c), full.update(c)
         assert r.valid and f.valid and r.flutter_found and f.flutter_found
         worst["lam"] = max(worst["lam"], abs(r.lambda_cr / f.lambda_cr - 1))
-        worst["qcr"] = max(worst["qcr"], abs(r.critical_dynamic_pressure_pa
-                                             / f.critical_dynamic_pressure_pa - 1))
-        worst["nat"] = max(worst["nat"], np.max(np.abs(r.natural_frequencies_hz
-                                                       / f.natural_frequencies_hz - 1)))
+        worst["qcr"] = max(
+            worst["qcr"], abs(r.critical_dynamic_pressure_pa / f.critical_dynamic_pressure_pa - 1)
+        )
+        worst["nat"] = max(
+            worst["nat"], np.max(np.abs(r.natural_frequencies_hz / f.natural_frequencies_hz - 1))
+        )
         worst["aero"] = max(worst["aero"], np.max(np.abs(r.frequencies_hz / f.frequencies_hz - 1)))
         assert r.coalescing_modes == f.coalescing_modes
     assert max(worst.values()) < 1e-3, worst
@@ -57,7 +62,8 @@ def test_margins_and_units(monitors):
     model = red.model
     assert r.lambda_now == pytest.approx(2 * 40e3 * 0.3**3 / (beta * model.d_ref), rel=1e-12)
     assert r.critical_dynamic_pressure_pa == pytest.approx(
-        r.lambda_cr * beta * model.d_ref / (2 * 0.3**3), rel=1e-12)
+        r.lambda_cr * beta * model.d_ref / (2 * 0.3**3), rel=1e-12
+    )
     assert r.margin == pytest.approx(r.critical_dynamic_pressure_pa / 40e3 - 1, rel=1e-12)
     assert r.eas_margin == pytest.approx(math.sqrt(r.margin + 1) - 1, rel=1e-12)
     assert r.status is Status.OK and r.reasons == ()  # 90-180 °C lies inside the table
@@ -103,8 +109,20 @@ def test_results_do_not_depend_on_history(monitors):
         (FlightCondition(3.0, 4e4, 300.0, 250.0), Status.WARN, "extrapolated"),
         (FlightCondition(3.0, 5e7 / 10, 20.0, 20.0), Status.ERROR, "flutter: q"),
     ],
-    ids=["mach-0.9", "mach-1", "nan-mach", "inf-q", "negative-q", "absurd-q", "below-0K",
-         "modulus-negative", "not-a-number", "low-mach", "extrapolated", "fluttering"],
+    ids=[
+        "mach-0.9",
+        "mach-1",
+        "nan-mach",
+        "inf-q",
+        "negative-q",
+        "absurd-q",
+        "below-0K",
+        "modulus-negative",
+        "not-a-number",
+        "low-mach",
+        "extrapolated",
+        "fluttering",
+    ],
 )
 def test_validity_classes(monitors, cond, status, needle):
     red, _ = monitors
@@ -124,7 +142,8 @@ def test_no_flutter_below_limit_gives_lower_bound(default_panel):
     assert any("no flutter below lambda = 100" in s for s in r.reasons)
     model = PanelModel(cfg)
     assert r.critical_dynamic_pressure_pa == pytest.approx(
-        model.q_from_lambda(100.0, math.sqrt(8.0)), rel=1e-12)
+        model.q_from_lambda(100.0, math.sqrt(8.0)), rel=1e-12
+    )
 
 
 # ----------------------------------------------------------------- thermal prestress
@@ -160,7 +179,7 @@ def test_lambda_cr_falls_toward_thermal_buckling(hot_plate):
         assert r.valid
         lams.append(r.lambda_cr)
         assert r.thermal_buckling_factor == pytest.approx(1 / f if f else math.inf, rel=1e-3)
-    assert all(b < a for a, b in zip(lams, lams[1:]))
+    assert all(b < a for a, b in zip(lams, lams[1:], strict=False))
     assert lams[-1] < 0.75 * lams[0]
     full = flutter_analysis(PanelModel(hot_plate), UniformField(20.0 + 0.6 * DT_CR))
     assert lams[2] == pytest.approx(full.flutter.lambda_cr, rel=1e-3)

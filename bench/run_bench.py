@@ -1,0 +1,193 @@
+"""`make bench`: timings of the full-order core and the online engine, printed as JSON.
+
+All figures are measured in this run on this machine. Ratios compare two paths in the
+same run. Memory is the peak resident set of a fresh subprocess that only builds the model.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from flutter_monitor.analysis import flutter_analysis, natural_modes  # noqa: E402
+from flutter_monitor.config import MeshConfig, load_config  # noqa: E402
+from flutter_monitor.model import PanelModel  # noqa: E402
+from flutter_monitor.monitor import FlightCondition, FlutterMonitor  # noqa: E402
+from flutter_monitor.thermal import LinearField  # noqa: E402
+
+CONFIG = ROOT / "config" / "flutter_monitor.yaml"
+
+
+def _panel(n: int):
+    cfg = load_config(CONFIG).panel
+    return replace(cfg, mesh=MeshConfig(n, n))
+
+
+def _conditions(n: int, seed: int = 1) -> list[FlightCondition]:
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        mean, diff = rng.uniform(20, 300), rng.uniform(-200, 200)
+        out.append(
+            FlightCondition(
+                rng.uniform(1.2, 6.0), rng.uniform(1e4, 2e5), mean + diff / 2, mean - diff / 2
+            )
+        )
+    return out
+
+
+def _best_of(fn, repeat: int = 3) -> float:
+    best = float("inf")
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
+def core(n: int) -> dict:
+    cfg = _panel(n)
+    field = LinearField(180.0, 90.0)
+    t0 = time.perf_counter()
+    model = PanelModel(cfg)
+    _ = model.mass, model.aero
+    build = time.perf_counter() - t0
+    assemble = _best_of(lambda: model.stiffness(field))
+    modal = _best_of(lambda: natural_modes(model, field, 12), 2)
+    flutter = _best_of(lambda: flutter_analysis(model, field), 2)
+    return {
+        "mesh": f"{n}x{n}",
+        "free_dofs": model.n_free,
+        "model_build_s": round(build, 4),
+        "stiffness_assembly_s": round(assemble, 5),
+        "natural_frequency_solve_s": round(modal, 4),
+        "flutter_boundary_solve_s": round(flutter, 4),
+    }
+
+
+def online(n: int, n_updates: int, n_full: int) -> dict:
+    t0 = time.perf_counter()
+    mon = FlutterMonitor(_panel(n))
+    pre = time.perf_counter() - t0
+    conds = _conditions(n_updates)
+    for c in conds[:50]:  # warm-up
+        mon.update(c)
+    times = np.array([mon.update(c).compute_time_s for c in conds])
+    out = {
+        "mesh": f"{n}x{n}",
+        "reduced_basis_size": mon.reduced.size if mon.reduced is not None else None,
+        "precompute_s": round(pre, 3),
+        "updates": int(times.size),
+        "update_median_ms": round(float(np.median(times)) * 1e3, 4),
+        "update_p99_ms": round(float(np.percentile(times, 99)) * 1e3, 4),
+        "update_max_ms": round(float(times.max()) * 1e3, 4),
+    }
+    if n_full:
+        full = FlutterMonitor(_panel(n), solver="full")
+        sub = conds[:n_full]
+        tf = np.array([full.update(c).compute_time_s for c in sub])
+        tr = np.array([mon.update(c).compute_time_s for c in sub])
+        out.update(
+            full_conditions=n_full,
+            full_update_median_ms=round(float(np.median(tf)) * 1e3, 3),
+            reduced_update_median_ms_same_conditions=round(float(np.median(tr)) * 1e3, 4),
+            full_over_reduced_ratio=round(float(np.median(tf) / np.median(tr)), 1),
+        )
+    return out
+
+
+def memory(n: int) -> dict:
+    """Precompute time and peak RSS of a fresh process that builds the monitor."""
+    code = (
+        "import sys, time, resource, json, tracemalloc\n"
+        f"sys.path.insert(0, {str(ROOT)!r})\n"
+        "from bench.run_bench import _panel\n"
+        "from flutter_monitor.monitor import FlutterMonitor\n"
+        "r0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
+        "tracemalloc.start()\n"
+        f"t = time.perf_counter(); FlutterMonitor(_panel({n})); dt = time.perf_counter() - t\n"
+        "heap = tracemalloc.get_traced_memory()[1]\n"
+        "r1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
+        "print(json.dumps({'precompute_s': dt, 'peak_rss_mb': r1 / 1024,"
+        " 'rss_before_mb': r0 / 1024, 'heap_peak_mb': heap / 2**20}))\n"
+    )
+    res = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=1200, cwd=ROOT
+    )
+    if res.returncode != 0:
+        return {"mesh": f"{n}x{n}", "error": res.stderr.strip().splitlines()[-1:]}
+    d = json.loads(res.stdout)
+    return {
+        "mesh": f"{n}x{n}",
+        "precompute_s": round(d["precompute_s"], 3),
+        "peak_rss_mb": round(d["peak_rss_mb"], 1),
+        "rss_before_precompute_mb": round(d["rss_before_mb"], 1),
+        "allocation_peak_mb": round(d["heap_peak_mb"], 1),
+    }
+
+
+def node_latency(duration: float) -> dict | None:
+    script = ROOT / "bench" / "node_latency.py"
+    if not script.exists():
+        return None
+    res = subprocess.run(
+        [sys.executable, str(script), "--duration", str(duration)],
+        capture_output=True,
+        text=True,
+        timeout=900,
+        cwd=ROOT,
+    )
+    if res.returncode != 0:
+        return {"error": (res.stderr or res.stdout).strip().splitlines()[-3:]}
+    try:
+        return json.loads(
+            res.stdout.strip().splitlines()[-1] if "\n" in res.stdout.strip() else res.stdout
+        )
+    except json.JSONDecodeError:
+        return {"error": "unparsable output", "stdout": res.stdout[-500:]}
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--quick", action="store_true", help="fewer repetitions, no 30x30, no node")
+    p.add_argument("--node-duration", type=float, default=30.0)
+    args = p.parse_args()
+    sizes = (10, 20) if args.quick else (10, 20, 30)
+    result: dict = {
+        "machine": {
+            "cpus": os.cpu_count(),
+            "python": sys.version.split()[0],
+            "numpy": np.__version__,
+        },
+        "core_full_order": [core(n) for n in sizes],
+        "online": [
+            online(10, 500 if args.quick else 3000, 20 if args.quick else 60),
+            online(20, 300 if args.quick else 1000, 0),
+        ],
+        "precompute_memory": [memory(n) for n in sizes],
+    }
+    if not args.quick:
+        result["node_latency"] = node_latency(args.node_duration)
+    result["targets"] = {
+        "update_median_ms_10x10": 0.5,
+        "update_p99_ms_10x10": 2.0,
+        "update_median_ms_20x20": 1.0,
+        "full_over_reduced_ratio_aim": 200,
+    }
+    print(json.dumps(result, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
