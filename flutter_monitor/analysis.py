@@ -71,7 +71,11 @@ def natural_modes(
     scale = float(abs(k.diagonal()).max() / abs(model.mass.diagonal()).max())
     sigma = -1e-8 * scale
     try:
-        vals, vecs = spla.eigsh(k.tocsc(), k=n_modes, M=model.mass.tocsc(), sigma=sigma, which="LM")
+        # A fixed start vector makes the result reproducible across processes.
+        v0 = np.random.default_rng(0).standard_normal(k.shape[0])
+        vals, vecs = spla.eigsh(
+            k.tocsc(), k=n_modes, M=model.mass.tocsc(), sigma=sigma, which="LM", v0=v0
+        )
     except (RuntimeError, spla.ArpackError) as exc:
         raise SingularPanelError(f"modal solve failed: {exc}") from None
     order = np.argsort(vals)
