@@ -303,6 +303,18 @@ class PanelConfig:
     damping: DampingConfig = field(default_factory=DampingConfig)
     reduced: ReducedConfig = field(default_factory=ReducedConfig)
 
+    def __post_init__(self) -> None:
+        # Support check on a coarse mesh: too few supports is a configuration error.
+        from .boundary import UnsupportedPanelError, constrained_dofs
+        from .mesh import RectMesh
+
+        try:
+            constrained_dofs(
+                RectMesh(self.plate.length_m, self.plate.width_m, 2, 2), self.plate.boundary
+            )
+        except UnsupportedPanelError as exc:
+            raise ConfigError(str(exc)) from None
+
     @property
     def stress_free_temperature_c(self) -> float:
         t = self.thermal.stress_free_temperature_c

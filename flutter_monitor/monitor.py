@@ -59,6 +59,10 @@ log = logging.getLogger(__name__)
 LOW_MACH_WARNING = 1.6
 #: Dynamic pressures above this are rejected as absurd [Pa] (about 100 atm).
 Q_MAX_PA = 1.0e7
+#: Below this dynamic pressure [Pa] there is no flow to speak of: no margin is defined.
+Q_MIN_PA = 1.0
+#: Mach numbers above this are rejected as absurd.
+MACH_MAX = 30.0
 #: Number of frequencies reported.
 N_REPORTED = 6
 
@@ -86,7 +90,9 @@ class MonitorReport:
     """Result of one :meth:`FlutterMonitor.update`.
 
     ``valid`` is True when the margin numbers may be used (status ``ok`` or
-    ``warn``); otherwise they are ``nan`` and ``reasons`` says why.
+    ``warn`` and a finite margin); otherwise ``reasons`` says why. With status
+    ``error`` because flutter is predicted (``q >= q_cr``) the numbers are still
+    given, with a negative margin.
 
     Attributes
     ----------
@@ -126,8 +132,8 @@ class MonitorReport:
 
     @property
     def valid(self) -> bool:
-        """True when the margin numbers are usable."""
-        return self.status is not Status.ERROR
+        """True when the margin numbers are usable (no error, finite margin)."""
+        return self.status is not Status.ERROR and math.isfinite(self.margin)
 
 
 def _check_condition(c: FlightCondition) -> list[str]:
@@ -148,6 +154,8 @@ def _check_condition(c: FlightCondition) -> list[str]:
         return bad
     if c.mach <= 1.0:
         bad.append(f"mach {c.mach:.6g} <= 1: piston theory is supersonic only")
+    elif c.mach > MACH_MAX:
+        bad.append(f"mach {c.mach:.6g} exceeds {MACH_MAX:g}: not a flight condition")
     if c.dynamic_pressure_pa < 0.0:
         bad.append(f"dynamic_pressure_pa {c.dynamic_pressure_pa:.6g} is negative")
     elif c.dynamic_pressure_pa > Q_MAX_PA:
@@ -396,18 +404,17 @@ class FlutterMonitor:
                 f"no flutter below lambda = {result.lambda_max:g}; q_cr and the margin are "
                 "lower bounds"
             )
-        if q > 0.0:
+        status = Status.WARN if warnings else Status.OK
+        if q >= Q_MIN_PA:
             margin = q_cr / q - 1.0
             eas = math.sqrt(q_cr / q) - 1.0
         else:
-            margin = eas = math.inf
-        status = Status.WARN if warnings else Status.OK
+            margin = eas = math.nan
+            status = Status.WARN
+            reasons.append(f"dynamic pressure {q:.3g} Pa < {Q_MIN_PA:g} Pa: no flow, no margin")
         if result.found and q >= q_cr:
             status = Status.ERROR
             reasons.insert(0, f"flutter: q = {q:.6g} Pa >= q_cr = {q_cr:.6g} Pa")
-        if q == 0.0:
-            # No margin can be expressed as a ratio; report the boundary only.
-            margin = eas = math.inf
         return MonitorReport(
             status,
             tuple(reasons),

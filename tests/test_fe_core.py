@@ -8,11 +8,12 @@ import scipy.sparse.linalg as spla
 from panels import variant
 
 from flutter_monitor.analysis import natural_modes
-from flutter_monitor.boundary import UnsupportedPanelError
-from flutter_monitor.config import MeshConfig, PanelConfig, PlateConfig
+from flutter_monitor.boundary import UnsupportedPanelError, constrained_dofs
+from flutter_monitor.config import ConfigError, MeshConfig, PanelConfig, PlateConfig
 from flutter_monitor.element import HermiteRectangle
 from flutter_monitor.laminate import layup_matrices, reduced_stiffness
 from flutter_monitor.materials import PlyMaterial
+from flutter_monitor.mesh import RectMesh
 from flutter_monitor.model import PanelModel
 from flutter_monitor.thermal import LinearField, UniformField
 
@@ -126,9 +127,14 @@ def test_stiffness_is_the_sum_of_zone_components(default_panel):
 
 
 def test_unsupported_panel_is_reported(default_panel):
-    for bc in ("FFFF", "SFFF"):
-        with pytest.raises(UnsupportedPanelError, match="rigid"):
-            PanelModel(variant(default_panel, boundary=bc, n=4))
+    for bc in ("FFFF", "SFFF", "FSFF"):
+        with pytest.raises(ConfigError, match="rigid body"):
+            variant(default_panel, boundary=bc, n=4)
+        mesh = RectMesh(0.3, 0.3, 4, 4)
+        with pytest.raises(UnsupportedPanelError):
+            constrained_dofs(mesh, bc)
+    for bc in ("CFFF", "SSFF", "SFSF"):  # cantilever, two adjacent, two opposite edges
+        assert variant(default_panel, boundary=bc, n=4).plate.boundary == bc
 
 
 @pytest.mark.parametrize(
