@@ -224,7 +224,10 @@ def main(argv: list[str] | None = None) -> int:
     )
     ctx = Context()
     rclpy.init(context=ctx, domain_id=domain)
-    result: dict[str, Any] = {"benchmark": "node_latency", "node_pid": proc.pid}
+    result: dict[str, Any] = {
+        "benchmark": "node_latency",
+        "node_pid": proc.pid,
+    }
     try:
         probe = Probe(ctx)
         deadline = time.monotonic() + 60.0

@@ -695,12 +695,6 @@ def main(argv: list[str] | None = None) -> int:
         prog="flutter_monitor_node", description="On-line panel flutter margin monitor (ROS 2)."
     )
     parser.add_argument("--config", type=Path, help="ROS-parameters YAML file (the model)")
-    parser.add_argument(
-        "--executor",
-        choices=("single", "events"),
-        default="single",
-        help="rclpy SingleThreadedExecutor (default) or the experimental EventsExecutor",
-    )
     opts = parser.parse_args(user)
     node_name = _node_name_from_remaps(ros)
     params_files = _ros_option(ros, ("--params-file",))
@@ -724,7 +718,7 @@ def main(argv: list[str] | None = None) -> int:
     code = 0
     try:
         node = FlutterMonitorNode(config)
-        executor = _make_executor(opts.executor)
+        executor = SingleThreadedExecutor()
         executor.add_node(node)
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -747,14 +741,6 @@ def main(argv: list[str] | None = None) -> int:
 def one_line(exc: BaseException | str) -> str:
     """The message on a single line (whitespace runs, newlines included, become one space)."""
     return " ".join(str(exc).split())
-
-
-def _make_executor(kind: str) -> Any:
-    if kind == "events":
-        from rclpy.experimental import EventsExecutor
-
-        return EventsExecutor()
-    return SingleThreadedExecutor()
 
 
 def _first_line(exc: BaseException) -> str:
