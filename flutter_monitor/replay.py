@@ -3,7 +3,7 @@
 The replayer publishes the profile on the node's real input topics at the profile's
 rate (wall time, scaled by ``--speed``), listens to ``flutter/*`` and ``/diagnostics``
 like any other client, prints one line per update, and at the end writes
-``<out>/flutter_run.csv`` and, when matplotlib is importable, ``<out>/flutter_run.png``.
+``<out>/flight_log.csv`` and, when matplotlib is importable, ``<out>/flight_log.png``.
 """
 
 from __future__ import annotations
@@ -33,8 +33,8 @@ from .profile import FlightProfile, ProfileError, load_profile
 
 __all__ = ["Replayer", "Row", "run_main", "write_csv", "write_png"]
 
-CSV_NAME = "flutter_run.csv"
-PNG_NAME = "flutter_run.png"
+CSV_NAME = "flight_log.csv"
+PNG_NAME = "flight_log.png"
 
 
 @dataclass(frozen=True)

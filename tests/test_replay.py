@@ -83,7 +83,7 @@ def test_run_writes_csv_matching_the_engine(tmp_path: Path) -> None:
     n = load_profile(prof).n_samples
     assert len(lines) >= n - 2
     assert "margin=" in lines[0] and "f1=" in lines[0] and "q_cr=" in lines[0]
-    with (out / "flutter_run.csv").open() as fh:
+    with (out / "flight_log.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     assert len(rows) == len(lines)
     mon = FlutterMonitor.from_yaml(CONFIG)
@@ -100,4 +100,4 @@ def test_run_writes_csv_matching_the_engine(tmp_path: Path) -> None:
         import matplotlib  # noqa: F401
     except ImportError:
         return
-    assert (out / "flutter_run.png").stat().st_size > 1000
+    assert (out / "flight_log.png").stat().st_size > 1000
