@@ -689,7 +689,13 @@ def main(argv: list[str] | None = None) -> int:
     (e.g. ``--ros-args --params-file config/flutter_monitor.yaml``). ``--config PATH``
     is a shortcut for the same file.
     """
-    args = sys.argv[1:] if argv is None else list(argv)
+    try:
+        return _main(sys.argv[1:] if argv is None else list(argv))
+    except KeyboardInterrupt:  # SIGINT before rclpy took over the signals
+        return 0
+
+
+def _main(args: list[str]) -> int:
     user, ros = _split_ros_args(args)
     parser = argparse.ArgumentParser(
         prog="flutter_monitor_node", description="On-line panel flutter margin monitor (ROS 2)."

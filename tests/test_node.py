@@ -342,3 +342,23 @@ def test_same_inputs_same_outputs_whatever_the_history(running, monitor) -> None
         probe.publish(c.mach, c.dynamic_pressure_pa, c.t_leading_c, c.t_trailing_c)
         probe.spin_for(0.05)
     assert _feed_until_margin(probe, GOOD) == first
+
+
+def test_integer_overrides_for_doubles_are_accepted(context, config, monitor) -> None:
+    """A params file may write ``2000`` for a double and ``10.0`` for an integer."""
+    node = FlutterMonitorNode(
+        config,
+        monitor=monitor,
+        context=context,
+        parameter_overrides=[
+            Parameter("material.density_kg_m3", value=2000),
+            Parameter("plate.layup_deg", value=[0, 90, 0, 90, 0, 90, 0, 90]),
+            Parameter("mesh.nx", value=10.0),
+        ],
+    )
+    try:
+        assert node.get_parameter("material.density_kg_m3").value == 2000.0
+        assert node.get_parameter("mesh.nx").value == 10
+        assert node.config.panel == config.panel
+    finally:
+        node.destroy_node()
