@@ -26,6 +26,7 @@ from .thermal import TemperatureField
 __all__ = [
     "FlutterAnalysis",
     "SingularPanelError",
+    "aero_damping_factor",
     "beta_of_mach",
     "flutter_analysis",
     "krylov_vectors",
@@ -94,6 +95,14 @@ def modal_aero(model: PanelModel, modes: NDArray) -> NDArray:
     return model.rho_t * model.length_m * (modes.T @ (model.aero @ modes))
 
 
+def aero_damping_factor(mach: float, speed_of_sound: float, form: str) -> float:
+    """``g_a / lambda_bar`` [s/m]: ``(M^2 - 2) / ((M^2 - 1) V)`` (Eq 17) or ``1 / V`` (``beta = M``,
+    Eq 18), with ``V = M c`` the flow speed."""
+    v = mach * speed_of_sound
+    m2 = mach * mach
+    return (m2 - 2.0) / ((m2 - 1.0) * v) if form == "prandtl" else 1.0 / v
+
+
 def modal_aero_damping(
     model: PanelModel, modes: NDArray, mach: float, speed_of_sound: float, form: str
 ) -> NDArray:
@@ -102,8 +111,7 @@ def modal_aero_damping(
     Dimensional damping is ``g_a C_a`` with ``g_a = lambda_bar (M^2 - 2) / ((M^2 - 1) V)``
     (Eq 17) or ``lambda_bar / V`` (``beta = M``, Eq 18), ``lambda_bar = lambda D_ref / a^3``.
     """
-    v = mach * speed_of_sound
-    factor = (mach * mach - 2.0) / ((mach * mach - 1.0) * v) if form == "prandtl" else 1.0 / v
+    factor = aero_damping_factor(mach, speed_of_sound, form)
     ca = modes.T @ (model.aero_damping @ modes)
     return (model.d_ref / model.length_m**3) * factor * ca / model.omega_ref
 

@@ -34,10 +34,10 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg.lapack import dsygvd as _dsygvd
 
 from .analysis import (
     SingularPanelError,
+    aero_damping_factor,
     beta_of_mach,
     flutter_analysis,
     modal_aero_damping,
@@ -341,44 +341,23 @@ class FlutterMonitor:
     def _reduced_basis(
         self, zone_q: NDArray, field_: TemperatureField
     ) -> tuple[NDArray, tuple[NDArray, NDArray], tuple[NDArray, NDArray]]:
-        """Reduced natural ``kappa`` ``(r,)``, the flutter basis and the frequency basis.
-
-        Both bases are the lowest modes ``Phi_m`` of the reduced stiffness enriched
-        with ``K^-1 A Phi_m`` (``m = reduced.flutter_modes`` for the flutter search,
-        ``m = 6`` for the reported aeroelastic frequencies). They are returned as
-        ``(Ritz kappa, vectors (r, 2m))`` for the flutter basis (K-diagonal) and as
-        ``(K_w, vectors)`` for the frequency basis, all orthonormal (the reduced mass
-        is the identity). Work is done in the modal coordinates of the reduced
-        stiffness, where ``K = diag(kappa)``.
-        """
+        """Reduced natural kappa, flutter basis and frequency basis at the zone stiffnesses
+        (see :meth:`ReducedModel.online_bases`), with thermal prestress when configured."""
         assert self.reduced is not None
-        red = self.reduced
-        kr = red.stiffness(zone_q)
+        extra = None
         if self.config.thermal.inplane_edges != "free":
             kg = self.model.geometric_stiffness(self.model.thermal_inplane_forces(field_))
-            v = red.basis
-            kr = kr + (v.T @ (kg @ v)) / self.model.omega_ref**2
-        kappa, modes = np.linalg.eigh(kr)
-        if kappa[0] <= 1e-8 * abs(kappa[-1]):
-            raise SingularPanelError(
-                f"reduced stiffness not positive definite (lowest kappa {kappa[0]:.3g})"
-            )
-        p = self.config.reduced.flutter_modes
-        nf = max(p, N_REPORTED)
-        # K^-1 A Phi_nf in modal coordinates, where K = diag(kappa).
-        krylov = (modes.T @ (red.a_hat @ modes[:, :nf])) / kappa[:, None]
-        kappa_f, wf = _ritz_enriched(kappa, krylov[:, :p], p)
-        kappa_w, ww = _ritz_enriched(kappa, krylov, nf)
-        return kappa, (kappa_f, modes @ wf), (np.diag(kappa_w), modes @ ww)
+            v = self.reduced.basis
+            extra = (v.T @ (kg @ v)) / self.model.omega_ref**2
+        return self.reduced.online_bases(
+            zone_q, self.config.reduced.flutter_modes, N_REPORTED, extra
+        )
 
     def _reduced_g_hat(self, phi: NDArray, mach: float) -> NDArray:
         assert self.reduced is not None
-        cfg = self.config
-        v = mach * cfg.aero.speed_of_sound_m_s
-        m2 = mach * mach
-        factor = (m2 - 2.0) / ((m2 - 1.0) * v) if cfg.aero.beta == "prandtl" else 1.0 / v
+        cfg, model = self.config, self.model
+        factor = aero_damping_factor(mach, cfg.aero.speed_of_sound_m_s, cfg.aero.beta)
         ca = phi.T @ self.reduced.c_aero @ phi
-        model = self.model
         return (model.d_ref / model.length_m**3) * factor * ca / model.omega_ref
 
     def _report(
@@ -438,30 +417,6 @@ class FlutterMonitor:
 def _station_zones(q_stations: NDArray) -> NDArray:
     """``(4, nx + 1)`` station values to ``(4, nx, 2)`` left/right column-edge values."""
     return np.stack([q_stations[:, :-1], q_stations[:, 1:]], axis=-1)
-
-
-def _ritz_enriched(kappa: NDArray, krylov: NDArray, m: int) -> tuple[NDArray, NDArray]:
-    """Rayleigh-Ritz on ``[e_1..e_m, krylov]`` in modal coordinates (``K = diag(kappa)``).
-
-    ``krylov`` is ``(r, m)``. Returns Ritz values ``(2m,)`` and vectors ``(r, 2m)`` that
-    are orthonormal and K-diagonal (one generalised symmetric eigensolve).
-    """
-    r = krylov.shape[0]
-    w = np.zeros((r, 2 * m))
-    w[:m, :m] = np.eye(m)
-    w[m:, m:] = krylov[m:]  # part orthogonal to e_1..e_m
-    k = (w.T * kappa) @ w
-    g = w.T @ w
-    vals, psi = _sygv(k, g)
-    return vals, w @ psi
-
-
-def _sygv(a: NDArray, b: NDArray) -> tuple[NDArray, NDArray]:
-    """Symmetric-definite ``a x = mu b x`` via LAPACK ``dsygvd`` (B-orthonormal ``x``)."""
-    vals, vecs, info = _dsygvd(a, b, overwrite_a=1, overwrite_b=1)
-    if info != 0:
-        raise np.linalg.LinAlgError(f"dsygvd failed (info={info})")
-    return vals, vecs
 
 
 def _with_time(r: MonitorReport, dt: float) -> MonitorReport:

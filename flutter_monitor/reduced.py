@@ -26,8 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
+from scipy.linalg.lapack import dsygvd as _dsygvd
 
-from .analysis import krylov_vectors, m_orthonormalize, natural_modes
+from .analysis import SingularPanelError, krylov_vectors, m_orthonormalize, natural_modes
 from .config import ReducedConfig
 from .model import PanelModel
 from .thermal import LinearField, TemperatureField, UniformField
@@ -72,11 +73,59 @@ class ReducedModel:
     def size(self) -> int:
         return int(self.basis.shape[1])
 
+    def online_bases(
+        self, zone_q: NDArray, n_flutter: int, n_freq: int, extra: NDArray | None = None
+    ) -> tuple[NDArray, tuple[NDArray, NDArray], tuple[NDArray, NDArray]]:
+        """Online step: reduced natural kappa ``(r,)``, flutter basis and frequency basis.
+
+        Both bases are the lowest modes ``Phi_m`` of the reduced stiffness (plus
+        ``extra``, e.g. geometric stiffness, in kappa units) enriched with
+        ``K^-1 A Phi_m``: ``m = n_flutter`` for the flutter search, returned as
+        ``(Ritz kappa (2m,), vectors (r, 2m))`` (K-diagonal), and ``m = max(n_flutter,
+        n_freq)`` for the reported aeroelastic frequencies, returned as ``(K_w (2m, 2m),
+        vectors)``. Vectors are orthonormal (the reduced mass is the identity). The work
+        is done in the modal coordinates of the reduced stiffness, where ``K = diag(kappa)``.
+
+        Raises :class:`~flutter_monitor.analysis.SingularPanelError` if the reduced
+        stiffness is not positive definite.
+        """
+        kr = self.stiffness(zone_q)
+        if extra is not None:
+            kr = kr + extra
+        kappa, modes = np.linalg.eigh(kr)
+        if kappa[0] <= 1e-8 * abs(kappa[-1]):
+            raise SingularPanelError(
+                f"reduced stiffness not positive definite (lowest kappa {kappa[0]:.3g})"
+            )
+        p, nf = n_flutter, max(n_flutter, n_freq)
+        krylov = (modes.T @ (self.a_hat @ modes[:, :nf])) / kappa[:, None]
+        kappa_f, wf = _ritz_enriched(kappa, krylov[:, :p], p)
+        kappa_w, ww = _ritz_enriched(kappa, krylov, nf)
+        return kappa, (kappa_f, modes @ wf), (np.diag(kappa_w), modes @ ww)
+
     def stiffness(self, zone_q: NDArray) -> NDArray:
         """Reduced stiffness in kappa units for zone stiffnesses ``(4, nx, 2)`` [Pa]."""
         coef = np.ascontiguousarray(np.transpose(zone_q, (1, 2, 0))).ravel()
         r = self.size
         return (coef @ self.k_zone).reshape(r, r)
+
+
+def _ritz_enriched(kappa: NDArray, krylov: NDArray, m: int) -> tuple[NDArray, NDArray]:
+    """Rayleigh-Ritz on ``[e_1..e_m, krylov]`` in modal coordinates (``K = diag(kappa)``).
+
+    ``krylov`` is ``(r, m)``. Returns Ritz values ``(2m,)`` and vectors ``(r, 2m)`` that
+    are orthonormal and K-diagonal (one generalised symmetric eigensolve).
+    """
+    r = krylov.shape[0]
+    w = np.zeros((r, 2 * m))
+    w[:m, :m] = np.eye(m)
+    w[m:, m:] = krylov[m:]  # part orthogonal to e_1..e_m
+    k = (w.T * kappa) @ w
+    g = w.T @ w
+    vals, psi, info = _dsygvd(k, g, overwrite_a=1, overwrite_b=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"dsygvd failed (info={info})")
+    return vals, w @ psi
 
 
 def build_reduced_model(model: PanelModel, cfg: ReducedConfig | None = None) -> ReducedModel:
