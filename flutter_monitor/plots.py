@@ -223,6 +223,8 @@ def plot_convergence(
         ax.loglog(n, np.abs(np.asarray(err, dtype=float)), "o-", ms=3, label=label)
     e0 = np.abs(np.asarray(errors[0][1], dtype=float))
     ax.loglog(n, e0[0] * (n[0] / n) ** 4, "k:", lw=0.8, label="slope -4")
+    ax.set_xticks(n, [f"{int(v)}" for v in n])
+    ax.minorticks_off()
     ax.set_xlabel("elements per side n (n × n mesh)")
     ax.set_ylabel("|relative error|")
     if reference:

@@ -8,8 +8,9 @@ paper differs (:mod:`flutter_monitor.validation_notes`).
 All results come from the full-order path (:func:`flutter_monitor.analysis.flutter_analysis`
 and :func:`~flutter_monitor.analysis.natural_modes`) on the paper's 10 x 10 mesh;
 the temperature tables use :class:`~flutter_monitor.thermal.UniformField` and
-:class:`~flutter_monitor.thermal.LinearField` (Eq 13) directly, not the online
-engine. Nondimensional groups are Eq 32: ``lambda = 2 q a^3 / (beta D)`` and
+:class:`~flutter_monitor.thermal.LinearField` (Eq 13), and Tables 7 and 8 add the
+online engine's λcr (:class:`~flutter_monitor.monitor.FlutterMonitor`, reduced
+basis) as a cross-check. Nondimensional groups are Eq 32: ``lambda = 2 q a^3 / (beta D)`` and
 ``kappa = omega^2 rho t a^4 / D``, ``a`` the panel length along the flow and
 ``D = E1 t^3 / (12 (1 - nu12 nu21))`` at 20 °C.
 
@@ -34,6 +35,7 @@ from .boundary import constrained_dofs
 from .config import PanelConfig, load_config
 from .materials import PlyMaterial
 from .model import PanelModel
+from .monitor import FlightCondition, FlutterMonitor
 from .thermal import LinearField, TemperatureField, UniformField
 
 __all__ = ["PAPER", "Study", "Table", "reproduce_main", "run_tables"]
@@ -154,9 +156,11 @@ class Table:
 class Study:
     """Builds panel variants of a base configuration and caches their analyses."""
 
-    def __init__(self, base: PanelConfig, mesh: int = 10) -> None:
+    def __init__(self, base: PanelConfig, mesh: int = 10, online: bool = False) -> None:
         self.base = base
         self.mesh = mesh
+        self.online = online
+        self._monitor: FlutterMonitor | None = None
         self._models: dict[Any, PanelModel] = {}
         self._analyses: dict[Any, FlutterAnalysis] = {}
 
@@ -195,6 +199,15 @@ class Study:
             self._analyses[key] = flutter_analysis(self.model(cfg, inplane), field)
             log.debug("flutter analysis %s in %.2f s", key[1:], time.perf_counter() - t0)
         return self._analyses[key]
+
+    def online_lambda_cr(self, t_le: float, t_te: float) -> float:
+        """λcr from the online engine (reduced basis) at edge temperatures [°C].
+
+        λcr does not depend on the flight point, so Mach 3 and 40 kPa are used.
+        """
+        if self._monitor is None:
+            self._monitor = FlutterMonitor(self.panel())
+        return self._monitor.update(FlightCondition(3.0, 40e3, t_le, t_te)).lambda_cr
 
     def frequencies_hz(self, cfg: PanelConfig, n: int = 6) -> np.ndarray:
         """Lowest ``n`` natural frequencies at 20 °C [Hz]."""
@@ -378,26 +391,36 @@ def table6(s: Study) -> Table:
     return _kappa_table("table6", "Table 6: κ_i at linear T(x), T_L/T_T [°C]", fields, s)
 
 
+def _temperature_table(
+    s: Study, key: str, title: str, label: str, cases: dict[str, tuple[float, float]]
+) -> Table:
+    """Flutter at ``cases`` (label -> (T_L, T_T) [°C]); with ``s.online`` also the online engine."""
+    cols = _flutter_cols(label)
+    if s.online:
+        cols += ["online λcr", "online vs ours %"]
+    rows = []
+    for name, (tl, tt) in cases.items():
+        field = UniformField(tl) if tl == tt else LinearField(tl, tt)
+        fa = s.flutter(s.panel(), field)
+        r = _flutter_row(name, PAPER[key][tl if tl == tt else (tl, tt)], fa)
+        if s.online:
+            lam = s.online_lambda_cr(tl, tt)
+            r += [lam, pct(lam, fa.flutter.lambda_cr)]
+        rows.append(r)
+    return Table(key, title, cols, rows)
+
+
 def table7(s: Study) -> Table:
     """λcr and κcr at uniform temperatures."""
-    rows = [
-        _flutter_row(f"{t:g}", PAPER["table7"][t], s.flutter(s.panel(), UniformField(t)))
-        for t in PAPER["table7"]
-    ]
-    return Table("table7", "Table 7: flutter at uniform T [°C]", _flutter_cols("T °C"), rows)
+    cases = {f"{t:g}": (t, t) for t in PAPER["table7"]}
+    return _temperature_table(s, "table7", "Table 7: flutter at uniform T [°C]", "T °C", cases)
 
 
 def table8(s: Study) -> Table:
     """λcr and κcr at the linear fields of Eq 13."""
-    rows = [
-        _flutter_row(
-            f"{p[0]:g}/{p[1]:g}", PAPER["table8"][p], s.flutter(s.panel(), LinearField(*p))
-        )
-        for p in PAPER["table8"]
-    ]
-    return Table(
-        "table8", "Table 8: flutter at linear T(x), T_L/T_T [°C]", _flutter_cols("T_L/T_T"), rows
-    )
+    cases = {f"{p[0]:g}/{p[1]:g}": p for p in PAPER["table8"]}
+    title = "Table 8: flutter at linear T(x), T_L/T_T [°C]"
+    return _temperature_table(s, "table8", title, "T_L/T_T", cases)
 
 
 def uniform_sweep(s: Study, temps: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
@@ -557,7 +580,7 @@ def reproduce_main(out: str, fast: bool = False, config: str | Path | None = Non
 
     t0 = time.perf_counter()
     base = load_config(config or _DEFAULT_CONFIG).panel
-    s = Study(base, mesh=8 if fast else 10)
+    s = Study(base, mesh=8 if fast else 10, online=not fast)
     root = Path(out)
     folder = root / "validation"
     folder.mkdir(parents=True, exist_ok=True)

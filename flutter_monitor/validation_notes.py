@@ -43,7 +43,8 @@ Model: the paper's Kirchhoff laminate (Eq 6-11), temperature-dependent plies (Eq
 quasi-static piston theory (Eq 19), discretised with conforming Bogner-Fox-Schmit rectangles
 (not the paper's semi-loof shells) on the paper's 10 x 10 mesh. Results come from the
 full-order path (`flutter_analysis`, `natural_modes`); the temperature tables use
-`UniformField` / `LinearField` (Eq 13) directly, not the online engine.
+`UniformField` / `LinearField` (Eq 13); Tables 7 and 8 also show the online engine's λcr
+(`FlutterMonitor`, reduced basis) against the full-order one.
 Nondimensional groups (Eq 32): `λ = 2 q a³ / (β D)`, `κ = ω² ρ t a⁴ / D`, `a` the length
 along the flow, `D = E1 t³ / (12 (1 - ν12 ν21))` at 20 °C. Default panel:
 `config/flutter_monitor.yaml` ([0/90]4, a = b = 0.3 m, t = 3 mm, SSSS).
@@ -74,6 +75,8 @@ def _summary(tables: dict[str, Table]) -> str:
             f"λcr {_cell(t8, '400/200', 'diff λ %'):+.2f} % |",
             f"| 6, 8 | 200/100 and 300/150 columns | {_cell(t8, '200/100', 'diff λ %'):+.1f} % and "
             f"{_cell(t8, '300/150', 'diff λ %'):+.1f} % in λcr (columns mislabelled, see below) |",
+            "| 7, 8 | online engine λcr against full-order λcr | within "
+            f"{max(_max_abs(t, ('online vs ours %',)) for t in (t7, t8)):.3f} % |",
             "| 1 | frequencies | not reproducible (geometry not given) |",
         ]
     return "\n".join(lines) + "\n"
