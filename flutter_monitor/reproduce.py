@@ -164,7 +164,9 @@ class Study:
         self._models: dict[Any, PanelModel] = {}
         self._analyses: dict[Any, FlutterAnalysis] = {}
 
-    def panel(self, *, mesh: int | None = None, material: PlyMaterial | None = None, **plate: Any):
+    def panel(
+        self, *, mesh: int | None = None, material: PlyMaterial | None = None, **plate: Any
+    ) -> PanelConfig:
         """The base panel with ``plate`` fields replaced and an ``n x n`` mesh."""
         n = self.mesh if mesh is None else mesh
         return dc.replace(

@@ -108,7 +108,7 @@ def _differs(s: Study, tables: dict[str, Table]) -> str:
 Each candidate was checked by computation; the numbers are from the tables above.
 
 **B coupling of few-layer laminates (Table 2, and the ANSYS column).** A two-layer
-[0/90] laminate has a large extension-bending coupling `B11 = -B22 = (Q11 - Q22) t² / 8`
+[0/90] laminate has a large extension-bending coupling `B22 = -B11 = (Q11 - Q22) t² / 8`
 (Eq 11). With it, our converged first frequency is {f1:.2f} Hz,
 {_cell(t2, 1, "diff 10x10 %"):+.1f} % from the paper's semi-loof value and
 {_cell(t2b, 1, "diff %"):+.1f} % from its ANSYS value. Removing the coupling while keeping
