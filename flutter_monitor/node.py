@@ -38,6 +38,7 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import (
     FloatingPointRange,
     ParameterDescriptor,
@@ -54,6 +55,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64, Float64MultiArray
 
 from msg_adapters import (
     AdapterError,
@@ -291,6 +293,8 @@ class FlutterMonitorNode(Node):
                 f"precomputed FE matrices and reduced basis in {monitor.precompute_time_s:.3f} s"
             )
         else:
+            if monitor.config != cfg.panel:
+                raise ConfigError("monitor: the prebuilt monitor was built for another panel")
             log.info(f"prebuilt monitor (its precompute took {monitor.precompute_time_s:.3f} s)")
         self.monitor = monitor
 
@@ -317,18 +321,12 @@ class FlutterMonitorNode(Node):
         self._last_update = -math.inf
         self._published_level: DiagnosticLevel | None = None
 
-        self._pub_margin = self.create_publisher(
-            type(float64_message(0.0)), "flutter/margin", OUTPUT_QOS
-        )
-        float_type = type(float64_message(0.0))
-        array_type = type(frequencies_message([0.0]))
-        self._pub_qcr = self.create_publisher(
-            float_type, "flutter/critical_dynamic_pressure", OUTPUT_QOS
-        )
-        self._pub_freq = self.create_publisher(array_type, "flutter/frequencies", OUTPUT_QOS)
-        self._pub_nat = self.create_publisher(array_type, "flutter/natural_frequencies", OUTPUT_QOS)
-        diag_type = type(diagnostic_array([]))
-        self._pub_diag = self.create_publisher(diag_type, "/diagnostics", OUTPUT_QOS)
+        pub = self.create_publisher
+        self._pub_margin = pub(Float64, "flutter/margin", OUTPUT_QOS)
+        self._pub_qcr = pub(Float64, "flutter/critical_dynamic_pressure", OUTPUT_QOS)
+        self._pub_freq = pub(Float64MultiArray, "flutter/frequencies", OUTPUT_QOS)
+        self._pub_nat = pub(Float64MultiArray, "flutter/natural_frequencies", OUTPUT_QOS)
+        self._pub_diag = pub(DiagnosticArray, "/diagnostics", OUTPUT_QOS)
 
         self._deferred = self.create_timer(1.0, self._on_deferred, autostart=False)
         self._diag_timer = self.create_timer(self._ncfg.diagnostics_period_s, self._on_diag_timer)
