@@ -30,6 +30,7 @@ from __future__ import annotations
 import argparse
 import array
 import dataclasses
+import gc
 import math
 import sys
 import time
@@ -478,6 +479,9 @@ class FlutterMonitorNode(Node):
             return
         self._new.clear()
         self._partial_since = None
+        if self._deferred_due is not None:  # the pending wake-up is no longer needed
+            self._deferred.cancel()
+            self._deferred_due = None
         self._update(now)
 
     def _input_problems(self, now: float) -> tuple[list[str], list[str]]:
@@ -722,6 +726,9 @@ def _main(args: list[str]) -> int:
     code = 0
     try:
         node = FlutterMonitorNode(config)
+        # The model and the basis are long-lived: keep them out of the collector's scans.
+        gc.collect()
+        gc.freeze()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         executor.spin()
