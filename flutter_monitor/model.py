@@ -46,9 +46,12 @@ class PanelModel:
     Parameters
     ----------
     config : the panel configuration (geometry, layup, material, mesh, edges)
+    inplane : in-plane edge conditions of the dynamic problem: ``"natural"`` (the S/C/F
+        rules of :mod:`flutter_monitor.boundary`, default) or ``"immovable"`` (``u = v = 0``
+        on every supported edge), e.g. to study their effect on the B coupling
     """
 
-    def __init__(self, config: PanelConfig) -> None:
+    def __init__(self, config: PanelConfig, inplane: str = "natural") -> None:
         self.config = config
         plate = config.plate
         self.mesh = RectMesh(plate.length_m, plate.width_m, config.mesh.nx, config.mesh.ny)
@@ -56,7 +59,7 @@ class PanelModel:
         self.material = config.material
         self.layup = layup_matrices(plate.layup_deg, plate.thickness_m)  # (4, 6, 6)
         self.thermal_layup = thermal_resultant_matrices(plate.layup_deg, plate.thickness_m)
-        self.fixed_dofs = constrained_dofs(self.mesh, plate.boundary, "natural")
+        self.fixed_dofs = constrained_dofs(self.mesh, plate.boundary, inplane)
         self.free_dofs = np.setdiff1d(np.arange(self.mesh.n_dofs), self.fixed_dofs)
         self.assembler = self._assembler(self.free_dofs)
         self.rho_t = self.material.density_kg_m3 * plate.thickness_m  # kg/m²

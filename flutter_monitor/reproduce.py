@@ -31,7 +31,6 @@ from typing import Any
 import numpy as np
 
 from .analysis import FlutterAnalysis, flutter_analysis, natural_modes
-from .boundary import constrained_dofs
 from .config import PanelConfig, load_config
 from .materials import PlyMaterial
 from .model import PanelModel
@@ -180,13 +179,7 @@ class Study:
         """Cached model; ``inplane="immovable"`` holds ``u = v = 0`` on every supported edge."""
         key = (cfg, inplane)
         if key not in self._models:
-            m = PanelModel(cfg)
-            if inplane == "immovable":
-                # A study variant only: the core's models always use the natural
-                # in-plane conditions, so the free dofs are replaced here.
-                m.fixed_dofs = constrained_dofs(m.mesh, cfg.plate.boundary, "immovable")
-                m.free_dofs = np.setdiff1d(np.arange(m.mesh.n_dofs), m.fixed_dofs)
-                m.assembler = m._assembler(m.free_dofs)
+            m = PanelModel(cfg, inplane=inplane)
             self._models[key] = m
         return self._models[key]
 
