@@ -150,12 +150,11 @@ def node_latency(duration: float) -> dict | None:
     )
     if res.returncode != 0:
         return {"error": (res.stderr or res.stdout).strip().splitlines()[-3:]}
+    text = res.stdout
     try:
-        return json.loads(
-            res.stdout.strip().splitlines()[-1] if "\n" in res.stdout.strip() else res.stdout
-        )
-    except json.JSONDecodeError:
-        return {"error": "unparsable output", "stdout": res.stdout[-500:]}
+        return json.loads(text[text.index("{") :])
+    except ValueError:
+        return {"error": "unparsable output", "stdout": text[-500:]}
 
 
 def main() -> int:
