@@ -25,6 +25,7 @@ import signal
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -214,12 +215,14 @@ def main(argv: list[str] | None = None) -> int:
         domain = (int(os.environ.get("ROS_DOMAIN_ID", "42")) + 7) % 100 + 1
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    # The node's log goes to a file: a pipe that nobody reads could fill and block it.
+    node_log = tempfile.TemporaryFile(mode="w+")
     proc = subprocess.Popen(
         _node_cmd() + ["--ros-args", "--params-file", str(opts.config)],
         cwd=REPO,
         env=env,
         stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
+        stderr=node_log,
         text=True,
     )
     ctx = Context()
@@ -234,7 +237,8 @@ def main(argv: list[str] | None = None) -> int:
         while not probe.matched() and time.monotonic() < deadline:
             probe.ex.spin_once(timeout_sec=0.05)
             if proc.poll() is not None:
-                raise RuntimeError(f"node exited: {proc.stderr.read() if proc.stderr else ''}")
+                node_log.seek(0)
+                raise RuntimeError(f"node exited: {node_log.read()[-2000:]}")
         if not probe.matched():
             raise RuntimeError("probe did not match the node within 60 s")
         # Learn q_cr (constant for the fixed Mach and temperatures).

@@ -13,10 +13,11 @@ Topics (relative names, so a namespace or remapping places one node per panel):
 Update policy (``period = 1 / monitor.max_update_rate_hz``): the node updates on the
 arrival that completes a new set (every input received since the last update), so inputs
 published together cost one update, computed at once. An incomplete set waits at most one
-period for the rest (inputs at different rates), then updates with the newest values. If
-the previous update started less than one period ago, a one-shot timer defers the update to
-the earliest allowed time, and it then takes the newest values (bursts coalesce: DDS keeps
-only the newest sample per input, so no queue can build). No update runs unless all four
+period for the rest (inputs at different rates), then updates with the newest values. The
+rate limit is a token bucket (one update per period on average, bursts of at most
+``RATE_BURST``): with no token left, a one-shot timer defers the update to when one is
+there, and it then takes the newest values (bursts coalesce: DDS keeps only the newest
+sample per input, so no queue can build). No update runs unless all four
 inputs are present, valid and younger than ``monitor.input_timeout_s``; no non-finite
 number is ever published.
 
@@ -109,6 +110,9 @@ OUTPUT_QOS = QoSProfile(
     depth=10,
     durability=DurabilityPolicy.VOLATILE,
 )
+
+#: Token-bucket capacity of the rate limit [updates]: absorbs jitter at about the limit.
+RATE_BURST = 2.0
 
 #: ``monitor.*`` keys that may change at run time: (description, low, high).
 RUNTIME_PARAMETERS: dict[str, tuple[str, float, float]] = {
@@ -319,7 +323,8 @@ class FlutterMonitorNode(Node):
         self._new: set[str] = set()  # inputs received since the last update
         self._partial_since: float | None = None  # first arrival of an incomplete set
         self._deferred_due: float | None = None
-        self._last_update = -math.inf
+        self._tokens = RATE_BURST
+        self._tokens_at = time.monotonic()
         self._published_level: DiagnosticLevel | None = None
 
         pub = self.create_publisher
@@ -473,8 +478,8 @@ class FlutterMonitorNode(Node):
             if now < due_sync:
                 self._defer(due_sync, now, "sync_waits")
                 return
-        due_rate = self._last_update + period
-        if now < due_rate:
+        due_rate = self._take_token(now, period)
+        if due_rate is not None:
             self._defer(due_rate, now, "rate_deferrals")
             return
         self._new.clear()
@@ -483,6 +488,20 @@ class FlutterMonitorNode(Node):
             self._deferred.cancel()
             self._deferred_due = None
         self._update(now)
+
+    def _take_token(self, now: float, period: float) -> float | None:
+        """Rate limit as a token bucket (one token per ``period``, at most ``RATE_BURST``).
+
+        Takes a token and returns None, or returns when the next token will be there. The
+        small burst absorbs arrival jitter when inputs come at about the limit; over any
+        longer run the update rate stays at ``max_update_rate_hz``.
+        """
+        self._tokens = min(RATE_BURST, self._tokens + (now - self._tokens_at) / period)
+        self._tokens_at = now
+        if self._tokens >= 1.0:
+            self._tokens -= 1.0
+            return None
+        return now + (1.0 - self._tokens) * period
 
     def _input_problems(self, now: float) -> tuple[list[str], list[str]]:
         """(errors, stale-or-missing) descriptions of the inputs at ``now``."""
@@ -511,7 +530,6 @@ class FlutterMonitorNode(Node):
             t_leading_c=v["leading_edge_temperature"],
             t_trailing_c=v["trailing_edge_temperature"],
         )
-        self._last_update = now
         try:
             report = self.monitor.update(cond)
         except Exception as exc:  # noqa: BLE001 - the engine must never stop the node

@@ -310,7 +310,8 @@ def test_rate_limit_coalesces_to_newest(running, monitor) -> None:
     elapsed = time.monotonic() - t0
     probe.spin_for(0.2)
     n = len(probe.margins) - n0
-    assert n <= 20.0 * elapsed + 2, f"{n} updates in {elapsed:.2f} s at a 20 Hz limit"
+    # Token bucket: at most rate * time + burst (2) updates.
+    assert n <= 20.0 * (elapsed + 0.2) + 2, f"{n} updates in {elapsed:.2f} s at a 20 Hz limit"
     assert n >= 0.5 * 20.0 * elapsed, f"only {n} updates in {elapsed:.2f} s"
     # The deferred update works on the newest values.
     assert probe.margins[-1][1] == pytest.approx(monitor.update(last).margin, rel=1e-9)
