@@ -7,6 +7,7 @@ same run. Memory is the peak resident set of a fresh subprocess that only builds
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import os
 import subprocess
@@ -83,6 +84,8 @@ def online(n: int, n_updates: int, n_full: int) -> dict:
     conds = _conditions(n_updates)
     for c in conds[:50]:  # warm-up
         mon.update(c)
+    gc.collect()
+    gc.freeze()  # as the node does after start-up: the precomputed model is long-lived
     times = np.array([mon.update(c).compute_time_s for c in conds])
     out = {
         "mesh": f"{n}x{n}",
