@@ -88,10 +88,11 @@ class PlateConfig:
     def __post_init__(self) -> None:
         for n in ("length_m", "width_m", "thickness_m"):
             object.__setattr__(self, n, _finite(f"plate.{n}", getattr(self, n), positive=True))
-        if self.thickness_m >= min(self.length_m, self.width_m):
+        if self.thickness_m > 0.2 * min(self.length_m, self.width_m):
             raise ConfigError(
-                f"plate.thickness_m: {self.thickness_m!r} must be much smaller than the panel "
-                f"size ({min(self.length_m, self.width_m)!r} m) for Kirchhoff plate theory"
+                f"plate.thickness_m: {self.thickness_m!r} must be at most a fifth of the panel's "
+                f"smaller side ({min(self.length_m, self.width_m)!r} m): Kirchhoff plate theory "
+                "needs a thin plate"
             )
         try:
             object.__setattr__(self, "boundary", validate_boundary(self.boundary))
