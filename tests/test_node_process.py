@@ -18,7 +18,6 @@ from rclpy.context import Context  # noqa: E402
 from ros_probe import Probe, new_domain_id  # noqa: E402
 
 from flutter_monitor.monitor import FlightCondition, FlutterMonitor  # noqa: E402
-from flutter_monitor.node import limit_blas_threads  # noqa: E402
 from msg_adapters import DiagnosticLevel  # noqa: E402
 
 pytestmark = pytest.mark.ros
@@ -54,9 +53,6 @@ def _spawn(domain: int, *args: str) -> subprocess.Popen:
 
 @pytest.fixture(scope="module")
 def monitor() -> FlutterMonitor:
-    # The node runs with single-threaded BLAS (node.main); use the same here so that the
-    # reference takes the same floating-point path.
-    limit_blas_threads(1)
     return FlutterMonitor.from_yaml(CONFIG)
 
 
@@ -100,12 +96,10 @@ def test_cross_process_margin_and_sigint(graph, monitor) -> None:
         probe.publish(GOOD.mach, GOOD.dynamic_pressure_pa, GOOD.t_leading_c, GOOD.t_trailing_c)
         probe.spin_until(lambda: probe.margins, 0.2)
     assert probe.margins, "no margin over loopback"
-    # The node built its own monitor in another process: two builds of the reduced basis
-    # may differ in the last digits (iterative eigensolver), hence 1e-6, not 1e-9 as in
-    # the in-process tests, which share one monitor.
-    assert probe.margins[-1][1] == pytest.approx(expected.margin, rel=1e-6)
+    # The node built its own monitor in another process (with single-threaded BLAS).
+    assert probe.margins[-1][1] == pytest.approx(expected.margin, rel=1e-9)
     assert probe.spin_until(lambda: probe.freqs and probe.qcr)
-    assert list(probe.freqs[-1].data) == pytest.approx(list(expected.frequencies_hz), rel=1e-6)
+    assert list(probe.freqs[-1].data) == pytest.approx(list(expected.frequencies_hz), rel=1e-9)
     probe.wait_level(DiagnosticLevel.OK)
     # A publisher that stops: STALE within input_timeout_s (1 s) + watchdog period.
     t_stop = time.monotonic()

@@ -94,8 +94,8 @@ def test_run_writes_csv_matching_the_engine(tmp_path: Path) -> None:
             float(r["leading_edge_temperature_c"]),
             float(r["trailing_edge_temperature_c"]),
         )
-        # Another process built its own monitor: equal to ~1e-8 (see test_node_process).
-        assert float(r["margin"]) == pytest.approx(mon.update(c).margin, rel=1e-6)
+        # Another process built its own monitor; the CSV holds repr() floats.
+        assert float(r["margin"]) == pytest.approx(mon.update(c).margin, rel=1e-9)
     try:
         import matplotlib  # noqa: F401
     except ImportError:
