@@ -35,18 +35,13 @@ import gc
 import math
 import sys
 import time
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    ParameterDescriptor,
-    ParameterType,
-    SetParametersResult,
-)
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.context import Context
 from rclpy.exceptions import (
     InvalidParameterTypeException,
@@ -75,11 +70,11 @@ from .config import (
     ConfigError,
     MonitorConfig,
     NodeConfig,
-    PanelConfig,
     config_from_parameters,
     load_config,
 )
 from .monitor import FlightCondition, FlutterMonitor, MonitorReport, Status
+from .node_params import RUNTIME_PARAMETERS, coerce_override, parameter_specs
 
 __all__ = [
     "INPUTS",
@@ -114,30 +109,6 @@ OUTPUT_QOS = QoSProfile(
 #: Token-bucket capacity of the rate limit [updates]: absorbs jitter at about the limit.
 RATE_BURST = 2.0
 
-#: ``monitor.*`` keys that may change at run time: (description, low, high).
-RUNTIME_PARAMETERS: dict[str, tuple[str, float, float]] = {
-    "margin_warn_threshold": (
-        "WARN when the margin q_cr/q - 1 is below this [-] (0.32 in q is 15% in EAS)",
-        0.0,
-        1000.0,
-    ),
-    "input_timeout_s": ("an input older than this is STALE [s]", 1e-3, 3600.0),
-    "max_update_rate_hz": ("upper limit on the update rate [Hz]", 0.1, 10000.0),
-    "diagnostics_period_s": ("period of /diagnostics [s]", 1e-2, 3600.0),
-}
-
-_UNITS = {
-    "_m": "m",
-    "_pa": "Pa",
-    "_c": "°C",
-    "_deg": "deg",
-    "_s": "s",
-    "_hz": "Hz",
-    "_kg_m3": "kg/m³",
-    "_per_c": "1/°C",
-    "_m_s": "m/s",
-}
-
 
 def default_config_path() -> Path:
     """The installed ``share/flutter_monitor/config/flutter_monitor.yaml``, else the repo's."""
@@ -150,91 +121,6 @@ def default_config_path() -> Path:
     except Exception:  # noqa: BLE001 - not installed with colcon: fall back to the repo
         pass
     return Path(__file__).resolve().parents[1] / "config" / "flutter_monitor.yaml"
-
-
-# --------------------------------------------------------------------------- parameters
-def _ros_type(value: Any, annotation: str) -> int:
-    """ROS parameter type for a config field value (or its annotation when ``None``)."""
-    if value is None:
-        if "tuple" in annotation:
-            return ParameterType.PARAMETER_DOUBLE_ARRAY
-        if "float" in annotation:
-            return ParameterType.PARAMETER_DOUBLE
-        if "int" in annotation:
-            return ParameterType.PARAMETER_INTEGER
-        return ParameterType.PARAMETER_STRING
-    if isinstance(value, bool):
-        return ParameterType.PARAMETER_BOOL
-    if isinstance(value, int):
-        return ParameterType.PARAMETER_INTEGER
-    if isinstance(value, float):
-        return ParameterType.PARAMETER_DOUBLE
-    if isinstance(value, (tuple, list)):
-        return ParameterType.PARAMETER_DOUBLE_ARRAY
-    return ParameterType.PARAMETER_STRING
-
-
-def _ros_value(value: Any) -> Any:
-    if isinstance(value, (tuple, list)):
-        return [float(v) for v in value]
-    return value
-
-
-def _unit(key: str) -> str:
-    for suffix in sorted(_UNITS, key=len, reverse=True):
-        if key.endswith(suffix):
-            return f" [{_UNITS[suffix]}]"
-    return ""
-
-
-@dataclass(frozen=True)
-class _Spec:
-    name: str
-    value: Any  # ROS value, or None for an unset optional
-    type_: int
-    descriptor: ParameterDescriptor
-
-
-def _parameter_specs(cfg: MonitorConfig) -> list[_Spec]:
-    """One spec per ``section.key`` of the panel (read-only) and of ``monitor``."""
-    specs: list[_Spec] = []
-    sections = [(f.name, getattr(cfg.panel, f.name)) for f in fields(PanelConfig)]
-    sections.append(("monitor", cfg.node))
-    for section, obj in sections:
-        for f in fields(obj):
-            name = f"{section}.{f.name}"
-            value = getattr(obj, f.name)
-            type_ = _ros_type(value, str(f.type))
-            runtime = section == "monitor" and f.name in RUNTIME_PARAMETERS
-            desc = ParameterDescriptor(name=name, type=type_, read_only=not runtime)
-            if runtime:
-                text, lo, hi = RUNTIME_PARAMETERS[f.name]
-                desc.description = text
-                desc.floating_point_range = [
-                    FloatingPointRange(from_value=lo, to_value=hi, step=0.0)
-                ]
-            elif section == "monitor":
-                desc.description = f"{name}: input message type (read-only; restart to change)"
-            else:
-                desc.description = f"{name}{_unit(f.name)}: model parameter (read-only; restart)"
-            specs.append(_Spec(name, None if value is None else _ros_value(value), type_, desc))
-    return specs
-
-
-def _coerce_override(p: Parameter, type_: int) -> Parameter | None:
-    """An integer where a double is expected (``2000`` for ``2000.0``) becomes a double."""
-    v = p.value
-    if type_ == ParameterType.PARAMETER_DOUBLE and p.type_ == Parameter.Type.INTEGER:
-        return Parameter(p.name, Parameter.Type.DOUBLE, float(v))
-    if type_ == ParameterType.PARAMETER_DOUBLE_ARRAY and p.type_ == Parameter.Type.INTEGER_ARRAY:
-        return Parameter(p.name, Parameter.Type.DOUBLE_ARRAY, [float(x) for x in v])
-    if (
-        type_ == ParameterType.PARAMETER_INTEGER
-        and p.type_ == Parameter.Type.DOUBLE
-        and float(v).is_integer()
-    ):
-        return Parameter(p.name, Parameter.Type.INTEGER, int(v))
-    return None
 
 
 # --------------------------------------------------------------------------- inputs
@@ -286,7 +172,7 @@ class FlutterMonitorNode(Node):
     def _setup(self, config: MonitorConfig | None, monitor: FlutterMonitor | None) -> None:
         if config is None:
             config = load_config(default_config_path(), node_name=self.get_name())
-        self._specs = {s.name: s for s in _parameter_specs(config)}
+        self._specs = {s.name: s for s in parameter_specs(config)}
         cfg = self._declare_and_read(config)
         self.config = cfg
         self._ncfg: NodeConfig = cfg.node
@@ -357,7 +243,7 @@ class FlutterMonitorNode(Node):
             for name, p in list(overrides.items()):
                 spec = self._specs.get(name)
                 if spec is not None:
-                    fixed = _coerce_override(p, spec.type_)
+                    fixed = coerce_override(p, spec.type_)
                     if fixed is not None:
                         overrides[name] = fixed
         for spec in self._specs.values():
