@@ -23,6 +23,7 @@ parameter, its value and what is allowed.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import MISSING, dataclass, field, fields
 from pathlib import Path
 from typing import Any
@@ -47,6 +48,7 @@ __all__ = [
     "config_from_mapping",
     "config_from_parameters",
     "load_config",
+    "load_yaml",
 ]
 
 
@@ -408,6 +410,30 @@ def config_from_parameters(flat: dict[str, Any]) -> MonitorConfig:
     return config_from_mapping(nested)
 
 
+class _Loader(yaml.SafeLoader):
+    """Safe YAML loader that reads ``62.0e9`` and ``3e-1`` as floats (YAML 1.2, as ROS does);
+    plain PyYAML follows YAML 1.1 and would read them as strings."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(
+        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+        |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+        |[-+]?\.(?:inf|Inf|INF)
+        |\.(?:nan|NaN|NAN))$""",
+        re.X,
+    ),
+    list("-+0123456789."),
+)
+
+
+def load_yaml(text: str) -> Any:
+    """Parse YAML text with ROS-compatible number typing (see :class:`_Loader`)."""
+    return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
+
+
 def load_config(path: str | Path, node_name: str = "flutter_monitor") -> MonitorConfig:
     """Read a ROS-parameters YAML file (``<node_name>`` or ``/**`` → ``ros__parameters``)."""
     p = Path(path)
@@ -416,7 +442,7 @@ def load_config(path: str | Path, node_name: str = "flutter_monitor") -> Monitor
     except OSError as exc:
         raise ConfigError(f"config file {str(p)!r}: cannot be read ({exc.strerror})") from None
     try:
-        doc = yaml.safe_load(text)
+        doc = load_yaml(text)
     except yaml.YAMLError as exc:
         raise ConfigError(f"config file {str(p)!r}: is not valid YAML ({exc})") from None
     if not isinstance(doc, dict):

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from .config import load_yaml
 from .monitor import FlightCondition
 
 __all__ = ["FlightProfile", "ProfileError", "load_profile"]
@@ -135,7 +136,7 @@ def load_profile(path: str | Path) -> FlightProfile:
     """Read a flight-profile YAML file; raises :class:`ProfileError`."""
     p = Path(path)
     try:
-        doc = yaml.safe_load(p.read_text())
+        doc = load_yaml(p.read_text())
     except OSError as exc:
         raise ProfileError(f"profile file {str(p)!r}: cannot be read ({exc.strerror})") from None
     except yaml.YAMLError as exc:

@@ -141,3 +141,16 @@ def test_analyze_reports_config_error_without_traceback(tmp_path):
     assert out.returncode == 2
     assert "plate.thickness_m: 0.0 must be > 0" in out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_exponent_without_sign_is_a_number(tmp_path):
+    """ROS reads 62.0e9 and 3e-1 as doubles; plain PyYAML (YAML 1.1) would read strings."""
+
+    def edit(params):
+        params["plate"]["length_m"] = "__L__"
+
+    text = _write(tmp_path, edit).read_text().replace("__L__", "3e-1")
+    p = tmp_path / "exp.yaml"
+    p.write_text(text)
+    assert load_config(p).panel.plate.length_m == 0.3
+    assert load_config(DEFAULT_YAML).panel.material.e1_pa[0] == 62.0e9
