@@ -19,6 +19,7 @@ Usage: ``python bench/node_latency.py [--duration 30] [--flood-duration 30]``.
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import os
 import signal
@@ -128,6 +129,11 @@ def run_phase(
     period = 1.0 / rate_hz
     t_pub: dict[int, float] = {}
     n_recv0 = len(probe.recv)
+    # The probe is the instrument: its own garbage collections (which grow with the
+    # recorded samples) must not show up as node latency. Collect now, pause during the
+    # phase, and resume afterwards.
+    gc.collect()
+    gc.disable()
     start = time.perf_counter()
     next_t = start
     k = k0
@@ -147,6 +153,7 @@ def run_phase(
     drain_end = end_pub + 0.3
     while time.perf_counter() < drain_end:
         probe.ex.spin_once(timeout_sec=0.01)
+    gc.enable()
 
     q_cr = probe.q_cr
     lat: list[tuple[float, float]] = []  # (t since start, latency s)
