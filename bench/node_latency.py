@@ -122,6 +122,16 @@ class Probe:
         return t
 
 
+def stop_node(proc: subprocess.Popen) -> int:
+    """SIGINT the node subprocess and return its exit code (killed after 5 s)."""
+    proc.send_signal(signal.SIGINT)
+    try:
+        return proc.wait(timeout=5.0)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        return proc.wait(5.0)
+
+
 def run_phase(
     probe: Probe, rate_hz: float, duration_s: float, k0: int, warmup_s: float
 ) -> tuple[dict[str, Any], int]:
@@ -284,12 +294,7 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         rclpy.try_shutdown(context=ctx)
         if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            try:
-                result["node_exit_code"] = proc.wait(timeout=5.0)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                result["node_exit_code"] = proc.wait(5.0)
+            result["node_exit_code"] = stop_node(proc)
     print(json.dumps(result, indent=2))
     return 0
 

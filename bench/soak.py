@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -28,7 +27,17 @@ from rclpy.context import Context
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from node_latency import CONFIG, DQ, Q0, REPO, Probe, _node_cmd, _rss_kib, run_phase  # noqa: E402
+from node_latency import (  # noqa: E402
+    CONFIG,
+    DQ,
+    Q0,
+    REPO,
+    Probe,
+    _node_cmd,
+    _rss_kib,
+    run_phase,
+    stop_node,
+)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -109,12 +118,7 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         rclpy.try_shutdown(context=ctx)
         if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            try:
-                result["node_exit_code"] = proc.wait(timeout=5.0)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                result["node_exit_code"] = proc.wait(5.0)
+            result["node_exit_code"] = stop_node(proc)
     print(json.dumps(result, indent=2))
     return 0
 
