@@ -142,7 +142,6 @@ class _Problem:
     """``diag(kappa) + lam A_hat`` with evaluation counting."""
 
     def __init__(self, kappa: NDArray, a_hat: NDArray, tol: float, kappa_max: float) -> None:
-        self.kappa = kappa
         self.kappa_max = kappa_max
         self.a_hat = a_hat
         self.diag = np.diag(kappa)
