@@ -13,12 +13,54 @@ Public API::
                                      t_leading_c=180.0, t_trailing_c=90.0))
 """
 
-from .analysis import FlutterAnalysis, flutter_analysis, natural_modes
-from .config import ConfigError, MonitorConfig, PanelConfig, load_config
-from .flutter import FlutterResult
-from .model import PanelModel
-from .monitor import FlightCondition, FlutterMonitor, MonitorReport, Status
-from .thermal import ColumnField, LinearField, UniformField
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:  # the names are loaded on first use (see __getattr__)
+    from .analysis import FlutterAnalysis, flutter_analysis, natural_modes
+    from .config import ConfigError, MonitorConfig, PanelConfig, load_config
+    from .flutter import FlutterResult
+    from .model import PanelModel
+    from .monitor import FlightCondition, FlutterMonitor, MonitorReport, Status
+    from .thermal import ColumnField, LinearField, UniformField
+
+#: Public name -> the submodule that defines it. Loaded lazily (PEP 562), so that
+#: ``import flutter_monitor.entry`` stays cheap and can install the signal handlers
+#: before numpy and scipy load.
+_EXPORTS = {
+    "FlutterAnalysis": "analysis",
+    "flutter_analysis": "analysis",
+    "natural_modes": "analysis",
+    "ConfigError": "config",
+    "MonitorConfig": "config",
+    "PanelConfig": "config",
+    "load_config": "config",
+    "FlutterResult": "flutter",
+    "PanelModel": "model",
+    "FlightCondition": "monitor",
+    "FlutterMonitor": "monitor",
+    "MonitorReport": "monitor",
+    "Status": "monitor",
+    "ColumnField": "thermal",
+    "LinearField": "thermal",
+    "UniformField": "thermal",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))
+
 
 __all__ = [
     "ColumnField",

@@ -43,6 +43,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.context import Context
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.exceptions import (
     InvalidParameterTypeException,
     InvalidParameterValueException,
@@ -213,12 +214,23 @@ class FlutterMonitorNode(Node):
         self._tokens_at = time.monotonic()
         self._published_level: DiagnosticLevel | None = None
 
-        pub = self.create_publisher
-        self._pub_margin = pub(Float64, "flutter/margin", OUTPUT_QOS)
-        self._pub_qcr = pub(Float64, "flutter/critical_dynamic_pressure", OUTPUT_QOS)
-        self._pub_freq = pub(Float64MultiArray, "flutter/frequencies", OUTPUT_QOS)
-        self._pub_nat = pub(Float64MultiArray, "flutter/natural_frequencies", OUTPUT_QOS)
-        self._pub_diag = pub(DiagnosticArray, "/diagnostics", OUTPUT_QOS)
+        # No QoS event handlers on the outputs: a subscriber with an incompatible QoS or
+        # type is told so on its own side, and each handler is one more entity that the
+        # executor rebuilds into its wait set on every wake-up (a third of the per-wake
+        # cost with the rclpy defaults, which matters under an input flood).
+        def pub(msg_type: type, topic: str) -> Any:
+            return self.create_publisher(
+                msg_type,
+                topic,
+                OUTPUT_QOS,
+                event_callbacks=PublisherEventCallbacks(use_default_callbacks=False),
+            )
+
+        self._pub_margin = pub(Float64, "flutter/margin")
+        self._pub_qcr = pub(Float64, "flutter/critical_dynamic_pressure")
+        self._pub_freq = pub(Float64MultiArray, "flutter/frequencies")
+        self._pub_nat = pub(Float64MultiArray, "flutter/natural_frequencies")
+        self._pub_diag = pub(DiagnosticArray, "/diagnostics")
 
         self._deferred = self.create_timer(1.0, self._on_deferred, autostart=False)
         self._diag_timer = self.create_timer(self._ncfg.diagnostics_period_s, self._on_diag_timer)

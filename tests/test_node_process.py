@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -175,3 +176,57 @@ def test_bad_runtime_override_exits_non_zero(tmp_path) -> None:
     assert proc.returncode != 0
     assert "monitor.input_timeout_s" in proc.stderr, proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "sig", [signal.SIGINT, signal.SIGTERM], ids=lambda s: signal.Signals(s).name
+)
+@pytest.mark.parametrize(
+    "delay_s", [0.15, 0.5, 1.0], ids=["during_imports", "loading", "precomputing"]
+)
+def test_stop_signal_at_any_moment_of_start_up_exits_zero(sig, delay_s) -> None:
+    """A stop request during the imports, the config load or the precompute: exit 0.
+
+    The console script installs its handlers before the imports (``entry.py``), so
+    only the interpreter's own start-up (~50 ms) is left unguarded.
+    """
+    proc = _spawn(new_domain_id(70), "--ros-args", "--params-file", str(CONFIG))
+    time.sleep(delay_s)
+    assert proc.poll() is None, "the node ended by itself"
+    rc, dt, out = _stop(proc, sig)
+    assert rc == 0, out
+    assert dt < 2.0, f"{signal.Signals(sig).name} took {dt:.2f} s"
+    assert "Traceback" not in out, out
+
+
+def test_flood_10khz_on_every_input(tmp_path) -> None:
+    """5 s of 10 kHz on all four inputs from a second process (``bench/flood.py``).
+
+    Functional limits only (the speed figures are the benchmark's): the node lives and
+    exits 0, every margin is the one for a published sample, the rate limit holds, the
+    outputs keep coming, no queue builds (the input behind each margin is never 0.5 s
+    old) and the RSS does not grow.
+    """
+    domain = new_domain_id(80)
+    proc = subprocess.run(
+        [sys.executable, str(REPO / "bench" / "flood.py"), "--duration", "5", "--window", "5"]
+        + ["--domain-id", str(domain)],
+        cwd=REPO,
+        env=_env(domain),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    r = json.loads(proc.stdout)
+    assert r["node_exit_code"] == 0
+    assert r["flooder"]["achieved_rate_per_input_hz"] >= 0.9 * 10_000.0, r["flooder"]
+    assert r["margins_unmatched"] == 0
+    (w,) = r["windows"]
+    limit = r["max_update_rate_hz"]
+    assert 0.5 * limit <= w["output_rate_hz"] <= 1.1 * limit, w
+    assert r["input_age_overall_ms"]["max"] < 500.0, r["input_age_overall_ms"]
+    assert r["rss_growth_kib"] < 5 * 1024
+    assert int(r["node_counts"]["inputs_rejected"]) == 0
+    # Depth-1 inputs: the node takes a fraction of what was sent, DDS drops the rest.
+    assert int(r["node_counts"]["inputs_received"]) < r["flooder"]["messages_total"]
