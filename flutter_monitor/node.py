@@ -16,8 +16,11 @@ published together cost one update, computed at once. An incomplete set waits at
 period for the rest (inputs at different rates), then updates with the newest values. The
 rate limit is a token bucket (one update per period on average, bursts of at most
 ``RATE_BURST``): with no token left, a one-shot timer defers the update to when one is
-there, and it then takes the newest values (bursts coalesce: DDS keeps only the newest
-sample per input, so no queue can build). No update runs unless all four
+there. Until then the node stops listening to its inputs (their callback group is
+closed, so the executor neither wakes for nor takes them; DDS keeps only the newest
+sample of each, so no queue can build), and when the token is due it takes the newest
+sample of each input and updates with it. Under a flood the node thus samples the inputs
+at the rate limit instead of waking for every message. No update runs unless all four
 inputs are present, valid and younger than ``monitor.input_timeout_s``; no non-finite
 number is ever published.
 
@@ -42,9 +45,11 @@ from typing import Any
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.context import Context
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.exceptions import (
+    InvalidHandle,
     InvalidParameterTypeException,
     InvalidParameterValueException,
     ParameterUninitializedException,
@@ -110,6 +115,11 @@ OUTPUT_QOS = QoSProfile(
 #: Token-bucket capacity of the rate limit [updates]: absorbs jitter at about the limit.
 RATE_BURST = 2.0
 
+#: The inputs are closed while rate-limited only for a wait of at most this fraction of
+#: ``monitor.input_timeout_s``: an input's age is then over-estimated by at most that
+#: much (its newest sample waits in DDS, untaken), never enough to call it stale.
+GATE_MAX_TIMEOUT_FRACTION = 0.05
+
 
 def default_config_path() -> Path:
     """The installed ``share/flutter_monitor/config/flutter_monitor.yaml``, else the repo's."""
@@ -125,6 +135,21 @@ def default_config_path() -> Path:
 
 
 # --------------------------------------------------------------------------- inputs
+class _InputGate(ReentrantCallbackGroup):
+    """Callback group of the input subscriptions, which the node closes while rate-limited.
+
+    A closed group keeps its subscriptions out of the executor's wait set: no wake-up and
+    no take per message. Opened and closed only from the node's callbacks (one thread).
+    """
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.is_open = True
+
+    def can_execute(self, entity: Any) -> bool:
+        return self.is_open
+
+
 @dataclass
 class _Input:
     """Latest state of one input topic (times are ``time.monotonic()`` seconds)."""
@@ -239,10 +264,16 @@ class FlutterMonitorNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
 
+        self._gate = _InputGate()
+        self._subs = {}
         for name, inp in self._inputs.items():
             cls = input_message_class(inp.type_name)
-            self.create_subscription(
-                cls, name, lambda msg, n=name: self._on_input(n, msg), INPUT_QOS
+            self._subs[name] = self.create_subscription(
+                cls,
+                name,
+                lambda msg, n=name: self._on_input(n, msg),
+                INPUT_QOS,
+                callback_group=self._gate,
             )
         log.info(
             f"subscribed to {', '.join(INPUTS)}; rate limit {self._ncfg.max_update_rate_hz:g} Hz, "
@@ -328,6 +359,11 @@ class FlutterMonitorNode(Node):
 
     # ------------------------------------------------------------------ update policy
     def _on_input(self, name: str, msg: Any) -> None:
+        self._store(name, msg)
+        self._try_update()
+
+    def _store(self, name: str, msg: Any) -> None:
+        """Record one received input message (valid or not)."""
         inp = self._inputs[name]
         inp.received += 1
         self.counts["inputs_received"] += 1
@@ -343,11 +379,24 @@ class FlutterMonitorNode(Node):
         self._new.add(name)
         if inp.error is not None:
             self._refresh_level()
-        self._try_update()
+
+    def _take_newest(self) -> None:
+        """Take the sample waiting in each input's DDS history (depth 1), if any."""
+        for name, sub in self._subs.items():
+            try:
+                with sub.handle:
+                    taken = sub.handle.take_message(sub.msg_type, sub.raw)
+            except InvalidHandle:  # destroyed: the node is shutting down
+                return
+            if taken is not None:
+                self._store(name, taken[0])
 
     def _on_deferred(self) -> None:
         self._deferred.cancel()
         self._deferred_due = None
+        if not self._gate.is_open:
+            self._gate.is_open = True
+            self._take_newest()
         self._try_update()
 
     def _defer(self, due: float, now: float, why: str) -> None:
@@ -379,6 +428,8 @@ class FlutterMonitorNode(Node):
         due_rate = self._take_token(now, period)
         if due_rate is not None:
             self._defer(due_rate, now, "rate_deferrals")
+            if due_rate - now <= GATE_MAX_TIMEOUT_FRACTION * self._ncfg.input_timeout_s:
+                self._gate.is_open = False  # until _on_deferred takes the newest samples
             return
         self._new.clear()
         self._partial_since = None

@@ -301,6 +301,7 @@ def test_rate_limit_coalesces_to_newest(running, monitor) -> None:
     _feed_until_margin(probe, GOOD)
     probe.spin_for(0.1)
     n0 = len(probe.margins)
+    taken0 = node.counts["inputs_received"]
     t0 = time.monotonic()
     last = GOOD
     for k in range(200):  # ~1 s of 200 Hz input
@@ -315,6 +316,10 @@ def test_rate_limit_coalesces_to_newest(running, monitor) -> None:
     assert n >= 0.5 * 20.0 * elapsed, f"only {n} updates in {elapsed:.2f} s"
     # The deferred update works on the newest values.
     assert probe.margins[-1][1] == pytest.approx(monitor.update(last).margin, rel=1e-9)
+    # While rate-limited the inputs are closed: the node takes the newest sample once
+    # per period instead of every message (about 2 of the 10 sets per 50-ms period).
+    taken = node.counts["inputs_received"] - taken0
+    assert taken < 0.5 * 4 * 200, f"took {taken} of {4 * 200} input messages"
 
 
 def test_one_input_at_a_time_updates_within_a_period(running, monitor) -> None:
