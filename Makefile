@@ -7,7 +7,7 @@ ROS_DOMAIN_ID ?= 42
 # Loopback-only network: every ROS-touching target runs with these.
 ROS_ENV := ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_DOMAIN_ID=$(ROS_DOMAIN_ID) MPLBACKEND=Agg
 
-.PHONY: venv test run bench soak reproduce lint format clean
+.PHONY: venv test run bench soak flood reproduce lint format clean
 
 venv: $(VENV)/.installed
 
@@ -28,6 +28,9 @@ bench: $(VENV)/.installed
 
 soak: $(VENV)/.installed
 	$(ROS_ENV) $(PY) bench/soak.py
+
+flood: $(VENV)/.installed
+	$(ROS_ENV) $(PY) bench/flood.py
 
 reproduce: $(VENV)/.installed
 	$(ROS_ENV) $(VENV)/bin/flutter-monitor reproduce --out docs

@@ -293,6 +293,10 @@ class NodeConfig:
                 )
 
 
+#: Largest element aspect ratio max(dx/dy, dy/dx) accepted by :class:`PanelConfig`.
+MAX_ELEMENT_ASPECT_RATIO = 20.0
+
+
 @dataclass(frozen=True)
 class PanelConfig:
     """Everything that defines the finite-element model (read-only in the node)."""
@@ -317,6 +321,18 @@ class PanelConfig:
             )
         except UnsupportedPanelError as exc:
             raise ConfigError(str(exc)) from None
+        # Degenerate elements: sliver elements make the element matrices ill-conditioned
+        # and the answer mesh-dependent in one direction only.
+        dx = self.plate.length_m / self.mesh.nx
+        dy = self.plate.width_m / self.mesh.ny
+        ratio = max(dx / dy, dy / dx)
+        if ratio > MAX_ELEMENT_ASPECT_RATIO:
+            raise ConfigError(
+                f"mesh: nx={self.mesh.nx}, ny={self.mesh.ny} on a {self.plate.length_m:g} m x "
+                f"{self.plate.width_m:g} m panel gives elements of aspect ratio {ratio:.3g}; "
+                f"allowed: at most {MAX_ELEMENT_ASPECT_RATIO:g} (choose nx:ny close to "
+                "length_m:width_m)"
+            )
 
     @property
     def stress_free_temperature_c(self) -> float:

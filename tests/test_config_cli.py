@@ -44,6 +44,10 @@ def _set(section, key, value):
         (_set("thermal", "inplane_edges", "sliding"), "thermal.inplane_edges: 'sliding'"),
         (lambda p: p["plate"].pop("width_m"), "plate.width_m: required key is missing"),
         (lambda p: p.pop("material"), "material: required section is missing"),
+        (
+            lambda p: p["mesh"].update(nx=2, ny=80),
+            "elements of aspect ratio 40; allowed: at most 20",
+        ),
     ],
     ids=[
         "negative-thickness",
@@ -55,12 +59,18 @@ def _set(section, key, value):
         "bad-inplane-edges",
         "missing-key",
         "missing-section",
+        "degenerate-elements",
     ],
 )
 def test_invalid_configuration_names_parameter_and_value(tmp_path, edit, needle):
     with pytest.raises(ConfigError) as exc:
         load_config(_write(tmp_path, edit))
     assert needle in str(exc.value)
+
+
+def test_element_aspect_ratio_at_the_limit_is_accepted(tmp_path):
+    cfg = load_config(_write(tmp_path, lambda p: p["mesh"].update(nx=4, ny=80)))
+    assert (cfg.panel.mesh.nx, cfg.panel.mesh.ny) == (4, 80)
 
 
 def test_bad_yaml_and_missing_file(tmp_path):
