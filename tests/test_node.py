@@ -236,6 +236,28 @@ def test_temperature_messages_and_best_effort_publisher(context, config, monitor
         node.destroy_node()
 
 
+def test_no_flutter_below_search_limit_is_a_valid_lower_bound(context, config) -> None:
+    """No flutter up to ``flutter.lambda_max``: a margin is published, flagged a lower bound."""
+    panel = dataclasses.replace(
+        config.panel, flutter=dataclasses.replace(config.panel.flutter, lambda_max=100.0)
+    )
+    cfg = dataclasses.replace(config, panel=panel)
+    monitor = FlutterMonitor.from_config(panel)
+    expected = monitor.update(GOOD)
+    assert expected.valid and not expected.flutter_found
+    node, probe = _start(context, cfg, monitor)
+    try:
+        assert _feed_until_margin(probe, GOOD) == pytest.approx(expected.margin, rel=1e-9)
+        assert probe.spin_until(lambda: probe.qcr)
+        assert probe.qcr[-1] == pytest.approx(expected.critical_dynamic_pressure_pa, rel=1e-9)
+        d = probe.wait_level(DiagnosticLevel.OK)
+        assert "lower bound" in d.message
+        assert d.values["flutter_found"] == "false"
+    finally:
+        probe.destroy()
+        node.destroy_node()
+
+
 def test_rejected_parameters_leave_state_untouched(running) -> None:
     node, probe = running
     before = node.get_parameter("monitor.max_update_rate_hz").value
