@@ -20,7 +20,11 @@ there. Until then the node stops listening to its inputs (their callback group i
 closed, so the executor neither wakes for nor takes them; DDS keeps only the newest
 sample of each, so no queue can build), and when the token is due it takes the newest
 sample of each input and updates with it. Under a flood the node thus samples the inputs
-at the rate limit instead of waking for every message. No update runs unless all four
+at the rate limit instead of waking for every message (so the ``inputs_received`` count in
+``/diagnostics`` counts samples taken, not messages sent, and a single bad sample that a
+good one overwrites before the next sampling is neither used nor reported). The inputs
+are closed for at most ``GATE_MAX_TIMEOUT_FRACTION`` of ``monitor.input_timeout_s``, and
+all timers run on steady time. No update runs unless all four
 inputs are present, valid and younger than ``monitor.input_timeout_s``; no non-finite
 number is ever published.
 
@@ -45,7 +49,8 @@ from typing import Any
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.callback_groups import CallbackGroup
+from rclpy.clock import Clock, ClockType
 from rclpy.context import Context
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.exceptions import (
@@ -116,8 +121,9 @@ OUTPUT_QOS = QoSProfile(
 RATE_BURST = 2.0
 
 #: The inputs are closed while rate-limited only for a wait of at most this fraction of
-#: ``monitor.input_timeout_s``: an input's age is then over-estimated by at most that
-#: much (its newest sample waits in DDS, untaken), never enough to call it stale.
+#: ``monitor.input_timeout_s``. While closed the node does not look at them, so their
+#: ages are frozen at the closing time: a publisher that dies is called STALE at most
+#: this fraction of the timeout late, and a live one is never called stale.
 GATE_MAX_TIMEOUT_FRACTION = 0.05
 
 
@@ -135,19 +141,37 @@ def default_config_path() -> Path:
 
 
 # --------------------------------------------------------------------------- inputs
-class _InputGate(ReentrantCallbackGroup):
+class _InputGate(CallbackGroup):
     """Callback group of the input subscriptions, which the node closes while rate-limited.
 
     A closed group keeps its subscriptions out of the executor's wait set: no wake-up and
-    no take per message. Opened and closed only from the node's callbacks (one thread).
+    no take per message. Otherwise it is the node's default (mutually exclusive) group,
+    ``shared``: the inputs never run concurrently with the timers and the parameter
+    callbacks, whatever the executor. Opened and closed only from those callbacks.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, shared: CallbackGroup) -> None:
         super().__init__()
+        self._shared = shared
         self.is_open = True
+        self.closed_at = -math.inf  # time.monotonic() of the last closing
+
+    def close(self, now: float) -> None:
+        self.is_open = False
+        self.closed_at = now
+
+    def add_entity(self, entity: Any) -> None:
+        super().add_entity(entity)
+        self._shared.add_entity(entity)
 
     def can_execute(self, entity: Any) -> bool:
-        return self.is_open
+        return self.is_open and self._shared.can_execute(entity)
+
+    def beginning_execution(self, entity: Any) -> bool:
+        return self._shared.beginning_execution(entity)
+
+    def ending_execution(self, entity: Any) -> None:
+        self._shared.ending_execution(entity)
 
 
 @dataclass
@@ -257,14 +281,18 @@ class FlutterMonitorNode(Node):
         self._pub_nat = pub(Float64MultiArray, "flutter/natural_frequencies")
         self._pub_diag = pub(DiagnosticArray, "/diagnostics")
 
-        self._deferred = self.create_timer(1.0, self._on_deferred, autostart=False)
-        self._diag_timer = self.create_timer(self._ncfg.diagnostics_period_s, self._on_diag_timer)
-        self._watchdog = self.create_timer(self._watchdog_period(), self._refresh_level)
+        # All the node's timing is steady time (time.monotonic()): with use_sim_time and a
+        # paused /clock, or a stepped system clock, the deferred update must still come.
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        timer = self.create_timer
+        self._deferred = timer(1.0, self._on_deferred, autostart=False, clock=steady)
+        self._diag_timer = timer(self._ncfg.diagnostics_period_s, self._on_diag_timer, clock=steady)
+        self._watchdog = timer(self._watchdog_period(), self._refresh_level, clock=steady)
 
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
 
-        self._gate = _InputGate()
+        self._gate = _InputGate(self.default_callback_group)
         self._subs = {}
         for name, inp in self._inputs.items():
             cls = input_message_class(inp.type_name)
@@ -355,6 +383,9 @@ class FlutterMonitorNode(Node):
         self.get_logger().info(
             "run-time parameters: " + ", ".join(f"monitor.{k}={v!r}" for k, v in updates.items())
         )
+        if not self._gate.is_open:  # a closing decided under the old rate or timeout
+            self._reopen_inputs()
+            self._try_update()
         self._refresh_level()
 
     # ------------------------------------------------------------------ update policy
@@ -391,12 +422,16 @@ class FlutterMonitorNode(Node):
             if taken is not None:
                 self._store(name, taken[0])
 
-    def _on_deferred(self) -> None:
-        self._deferred.cancel()
-        self._deferred_due = None
+    def _reopen_inputs(self) -> None:
+        """Open the inputs (if closed) and take the newest sample of each."""
         if not self._gate.is_open:
             self._gate.is_open = True
             self._take_newest()
+
+    def _on_deferred(self) -> None:
+        self._deferred.cancel()
+        self._deferred_due = None
+        self._reopen_inputs()
         self._try_update()
 
     def _defer(self, due: float, now: float, why: str) -> None:
@@ -429,7 +464,7 @@ class FlutterMonitorNode(Node):
         if due_rate is not None:
             self._defer(due_rate, now, "rate_deferrals")
             if due_rate - now <= GATE_MAX_TIMEOUT_FRACTION * self._ncfg.input_timeout_s:
-                self._gate.is_open = False  # until _on_deferred takes the newest samples
+                self._gate.close(now)  # until _on_deferred takes the newest samples
             return
         self._new.clear()
         self._partial_since = None
@@ -456,8 +491,9 @@ class FlutterMonitorNode(Node):
         """(errors, stale-or-missing) descriptions of the inputs at ``now``."""
         errors, stale = [], []
         timeout = self._ncfg.input_timeout_s
+        seen = now if self._gate.is_open else min(now, self._gate.closed_at)
         for name, inp in self._inputs.items():
-            age = now - inp.stamp
+            age = seen - inp.stamp
             if inp.received == 0:
                 stale.append(f"{name}: no message yet")
             elif age > timeout:

@@ -344,6 +344,60 @@ def test_rate_limit_coalesces_to_newest(running, monitor) -> None:
     assert taken < 0.5 * 4 * 200, f"took {taken} of {4 * 200} input messages"
 
 
+def test_rate_limit_runs_on_steady_time_with_sim_time_and_no_clock(
+    context, config, monitor
+) -> None:
+    """``use_sim_time`` with no ``/clock``: the deferred updates (steady timers) still come."""
+    node, probe = _start(
+        context, config, monitor, parameter_overrides=[Parameter("use_sim_time", value=True)]
+    )
+    try:
+        res = node.set_parameters([Parameter("monitor.max_update_rate_hz", value=20.0)])[0]
+        assert res.successful
+        _feed_until_margin(probe, GOOD)
+        n0 = len(probe.margins)
+        t0 = time.monotonic()
+        for k in range(200):  # ~1 s of 200 Hz input: rate-limited, inputs closed
+            q = 30e3 + 50.0 * k
+            probe.publish(GOOD.mach, q, GOOD.t_leading_c, GOOD.t_trailing_c)
+            probe.spin_for(0.005)
+        elapsed = time.monotonic() - t0
+        probe.spin_for(0.2)
+        n = len(probe.margins) - n0
+        assert n >= 0.5 * 20.0 * elapsed, f"only {n} updates in {elapsed:.2f} s"
+        assert probe.margins[-1][1] == pytest.approx(
+            monitor.update(dataclasses.replace(GOOD, dynamic_pressure_pa=q)).margin, rel=1e-9
+        )
+    finally:
+        probe.destroy()
+        node.destroy_node()
+
+
+def test_lowering_the_timeout_while_rate_limited_gives_no_false_stale(running) -> None:
+    """Inputs closed under the old settings are reopened on a parameter change."""
+    node, probe = running
+    ok = node.set_parameters(
+        [
+            Parameter("monitor.max_update_rate_hz", value=1.0),
+            Parameter("monitor.input_timeout_s", value=30.0),
+        ]
+    )
+    assert all(r.successful for r in ok)
+    _feed_until_margin(probe, GOOD)
+    t_change = None
+    for k in range(80):  # 100 Hz input for 0.8 s: rate-limited at 1 Hz, inputs closed
+        probe.publish(GOOD.mach, GOOD.dynamic_pressure_pa, GOOD.t_leading_c, GOOD.t_trailing_c)
+        probe.spin_for(0.01)
+        if k == 20:
+            assert not node._gate.is_open, "the inputs should be closed while rate-limited"
+            res = node.set_parameters([Parameter("monitor.input_timeout_s", value=0.2)])[0]
+            assert res.successful
+            t_change = time.monotonic()
+    assert t_change is not None
+    stale = [d for d in probe.diags if d.t >= t_change and d.level == DiagnosticLevel.STALE]
+    assert not stale, stale[0].message
+
+
 def test_one_input_at_a_time_updates_within_a_period(running, monitor) -> None:
     """Inputs at different rates: a lone new value is used after at most one rate period."""
     node, probe = running
