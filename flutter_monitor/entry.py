@@ -17,7 +17,7 @@ from __future__ import annotations
 import signal
 import sys
 
-__all__ = ["cli_main", "install_stop_handlers", "node_main"]
+__all__ = ["cli_main", "install_stop_handlers", "is_stop_request", "node_main"]
 
 #: Commands of ``flutter-monitor`` for which a stop request is a normal end (exit 0).
 _LONG_RUNNING = ("node", "run")
@@ -29,14 +29,33 @@ def install_stop_handlers() -> None:
         signal.signal(sig, signal.default_int_handler)
 
 
+def is_stop_request(exc: BaseException) -> bool:
+    """Whether ``exc`` is, or was raised while handling, a stop request.
+
+    A ``KeyboardInterrupt`` during a C extension's initialisation reaches Python as an
+    ``ImportError("initialization failed")`` raised from it: still a stop request.
+    """
+    seen: set[int] = set()
+    e: BaseException | None = exc
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return False
+
+
 def node_main() -> int:
     """``flutter_monitor_node``: :func:`flutter_monitor.node.main`, signal-safe from the start."""
     install_stop_handlers()
     try:
         from .node import main
-    except KeyboardInterrupt:  # stopped while importing: nothing to clean up
-        return 0
-    return main()
+
+        return main()
+    except BaseException as exc:  # noqa: BLE001 - only a stop request is turned into 0
+        if is_stop_request(exc):
+            return 0
+        raise
 
 
 def cli_main() -> int:
@@ -51,7 +70,9 @@ def cli_main() -> int:
         from .cli import main
 
         return main()
-    except KeyboardInterrupt:
+    except BaseException as exc:  # noqa: BLE001 - only a stop request is handled here
+        if not is_stop_request(exc):
+            raise
         if command in _LONG_RUNNING:
             return 0
         sys.stderr.write("flutter-monitor: interrupted\n")
