@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
 import struct
 import subprocess
@@ -57,9 +56,11 @@ from node_latency import (  # noqa: E402
     T_LE,
     T_TE,
     Probe,
-    _node_cmd,
     _pct,
     _rss_kib,
+    bench_domain,
+    connect,
+    start_node,
     stop_node,
 )
 
@@ -189,23 +190,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--k0", type=int, default=0, help=argparse.SUPPRESS)
     ap.add_argument("--out", type=Path, default=None, help=argparse.SUPPRESS)
     opts = ap.parse_args(argv)
-    domain = opts.domain_id
-    if domain is None:
-        domain = (int(os.environ.get("ROS_DOMAIN_ID", "42")) + 13) % 100 + 1
+    domain, env = bench_domain(opts.domain_id, 13)
     if opts.role == "flooder":
         return run_flooder(opts.rate, opts.duration, opts.k0, opts.out, domain)
 
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    node_log = tempfile.TemporaryFile(mode="w+")
-    node = subprocess.Popen(
-        _node_cmd() + ["--ros-args", "--params-file", str(opts.config)],
-        cwd=REPO,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=node_log,
-        text=True,
-    )
+    node, node_log = start_node(opts.config, env)
     tmp = Path(tempfile.mkdtemp(prefix="flutter_flood_"))
     ctx = Context()
     rclpy.init(context=ctx, domain_id=domain)
@@ -219,21 +208,7 @@ def main(argv: list[str] | None = None) -> int:
     flooder: subprocess.Popen | None = None
     try:
         probe = Probe(ctx)
-        deadline = time.monotonic() + 60.0
-        while not probe.matched() and time.monotonic() < deadline:
-            probe.ex.spin_once(timeout_sec=0.05)
-            if node.poll() is not None:
-                node_log.seek(0)
-                raise RuntimeError(f"node exited: {node_log.read()[-2000:]}")
-        if not probe.matched():
-            raise RuntimeError("probe did not match the node within 60 s")
-        k = 0
-        while probe.q_cr is None and time.monotonic() < deadline:
-            probe.publish(Q0 + DQ * k)
-            k += 1
-            probe.ex.spin_once(timeout_sec=0.05)
-        if probe.q_cr is None:
-            raise RuntimeError("no q_cr from the node within 60 s")
+        k = connect(probe, node, node_log)
         # The probe's own publishers stay idle from here on.
         for pub in probe.pubs.values():
             probe.node.destroy_publisher(pub)

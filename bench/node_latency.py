@@ -29,7 +29,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
@@ -120,6 +120,57 @@ class Probe:
         t = time.perf_counter()
         self.pubs["dynamic_pressure"].publish(Float64(data=q))
         return t
+
+
+def bench_domain(domain_id: int | None, offset: int) -> tuple[int, dict[str, str]]:
+    """(ROS domain, subprocess environment): ``domain_id`` or env ROS_DOMAIN_ID + offset."""
+    domain = domain_id
+    if domain is None:
+        domain = (int(os.environ.get("ROS_DOMAIN_ID", "42")) + offset) % 100 + 1
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    return domain, env
+
+
+def start_node(config: Path, env: dict[str, str]) -> tuple[subprocess.Popen, IO[str]]:
+    """The node subprocess on ``config``, and the file that takes its log.
+
+    The log goes to a file: a pipe that nobody reads could fill and block the node.
+    """
+    log = tempfile.TemporaryFile(mode="w+")
+    proc = subprocess.Popen(
+        _node_cmd() + ["--ros-args", "--params-file", str(config)],
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=log,
+        text=True,
+    )
+    return proc, log
+
+
+def connect(probe: Probe, proc: subprocess.Popen, log: IO[str], timeout_s: float = 60.0) -> int:
+    """Wait until the probe has matched the node and learnt q_cr; the next sample index.
+
+    q_cr is constant for the fixed Mach and temperatures, so it identifies the sample
+    behind each margin. Raises ``RuntimeError`` (with the node's log if it exited).
+    """
+    deadline = time.monotonic() + timeout_s
+    while not probe.matched() and time.monotonic() < deadline:
+        probe.ex.spin_once(timeout_sec=0.05)
+        if proc.poll() is not None:
+            log.seek(0)
+            raise RuntimeError(f"node exited: {log.read()[-2000:]}")
+    if not probe.matched():
+        raise RuntimeError(f"probe did not match the node within {timeout_s:g} s")
+    k = 0
+    while probe.q_cr is None and time.monotonic() < deadline:
+        probe.publish(Q0 + DQ * k)
+        k += 1
+        probe.ex.spin_once(timeout_sec=0.05)
+    if probe.q_cr is None:
+        raise RuntimeError(f"no q_cr from the node within {timeout_s:g} s")
+    return k
 
 
 def stop_node(proc: subprocess.Popen) -> int:
@@ -227,21 +278,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     opts = ap.parse_args(argv)
     flood_s = opts.duration if opts.flood_duration is None else opts.flood_duration
-    domain = opts.domain_id
-    if domain is None:
-        domain = (int(os.environ.get("ROS_DOMAIN_ID", "42")) + 7) % 100 + 1
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    # The node's log goes to a file: a pipe that nobody reads could fill and block it.
-    node_log = tempfile.TemporaryFile(mode="w+")
-    proc = subprocess.Popen(
-        _node_cmd() + ["--ros-args", "--params-file", str(opts.config)],
-        cwd=REPO,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=node_log,
-        text=True,
-    )
+    domain, env = bench_domain(opts.domain_id, 7)
+    proc, node_log = start_node(opts.config, env)
     ctx = Context()
     rclpy.init(context=ctx, domain_id=domain)
     result: dict[str, Any] = {
@@ -250,20 +288,7 @@ def main(argv: list[str] | None = None) -> int:
     }
     try:
         probe = Probe(ctx)
-        deadline = time.monotonic() + 60.0
-        while not probe.matched() and time.monotonic() < deadline:
-            probe.ex.spin_once(timeout_sec=0.05)
-            if proc.poll() is not None:
-                node_log.seek(0)
-                raise RuntimeError(f"node exited: {node_log.read()[-2000:]}")
-        if not probe.matched():
-            raise RuntimeError("probe did not match the node within 60 s")
-        # Learn q_cr (constant for the fixed Mach and temperatures).
-        k = 0
-        while probe.q_cr is None and time.monotonic() < deadline:
-            probe.publish(Q0 + DQ * k)
-            k += 1
-            probe.ex.spin_once(timeout_sec=0.05)
+        k = connect(probe, proc, node_log)
         probe.ex.spin_once(timeout_sec=0.1)
         result["condition"] = {
             "mach": MACH,

@@ -15,8 +15,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -29,13 +27,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from node_latency import (  # noqa: E402
     CONFIG,
-    DQ,
-    Q0,
-    REPO,
     Probe,
-    _node_cmd,
     _rss_kib,
+    bench_domain,
+    connect,
     run_phase,
+    start_node,
     stop_node,
 )
 
@@ -48,33 +45,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--config", type=Path, default=CONFIG)
     ap.add_argument("--domain-id", type=int, default=None)
     opts = ap.parse_args(argv)
-    domain = opts.domain_id
-    if domain is None:
-        domain = (int(os.environ.get("ROS_DOMAIN_ID", "42")) + 11) % 100 + 1
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    proc = subprocess.Popen(
-        _node_cmd() + ["--ros-args", "--params-file", str(opts.config)],
-        cwd=REPO,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
+    domain, env = bench_domain(opts.domain_id, 11)
+    proc, node_log = start_node(opts.config, env)
     ctx = Context()
     rclpy.init(context=ctx, domain_id=domain)
     result: dict[str, Any] = {"benchmark": "soak", "rate_hz": opts.rate}
     try:
         probe = Probe(ctx)
-        deadline = time.monotonic() + 60.0
-        while not probe.matched() and time.monotonic() < deadline:
-            probe.ex.spin_once(timeout_sec=0.05)
-        if not probe.matched():
-            raise RuntimeError("probe did not match the node within 60 s")
-        k = 0
-        while probe.q_cr is None and time.monotonic() < deadline:
-            probe.publish(Q0 + DQ * k)
-            k += 1
-            probe.ex.spin_once(timeout_sec=0.05)
+        k = connect(probe, proc, node_log)
         result["rss_kib_start"] = _rss_kib(proc.pid)
         windows = []
         n_win = max(1, round(opts.duration / opts.window))
