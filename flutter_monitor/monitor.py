@@ -394,6 +394,14 @@ class FlutterMonitor:
         if result.found and q >= q_cr:
             status = Status.ERROR
             reasons.insert(0, f"flutter: q = {q:.6g} Pa >= q_cr = {q_cr:.6g} Pa")
+        elif not result.found and q >= q_cr:
+            # The flight condition lies beyond the searched range: stability is unknown.
+            status = Status.WARN
+            reasons.insert(
+                0,
+                f"lambda = {lam_now:.6g} is above the searched flutter.lambda_max = "
+                f"{result.lambda_max:g}: stability unknown there (raise flutter.lambda_max)",
+            )
         return MonitorReport(
             status,
             tuple(reasons),

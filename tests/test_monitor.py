@@ -146,6 +146,19 @@ def test_no_flutter_below_limit_gives_lower_bound(default_panel):
     )
 
 
+def test_flight_beyond_the_searched_lambda_is_a_warning(default_panel):
+    """No flutter below lambda_max, but the flight lambda lies above it: unknown, WARN."""
+    cfg = replace(default_panel, flutter=replace(default_panel.flutter, lambda_max=100.0))
+    mon = FlutterMonitor(cfg)
+    q_limit = PanelModel(cfg).q_from_lambda(100.0, math.sqrt(8.0))
+    below = mon.update(FlightCondition(3.0, 0.9 * q_limit, 20.0, 20.0))
+    above = mon.update(FlightCondition(3.0, 1.1 * q_limit, 20.0, 20.0))
+    assert below.status is Status.OK and below.margin == pytest.approx(1 / 0.9 - 1, rel=1e-9)
+    assert above.status is Status.WARN and above.valid and not above.flutter_found
+    assert above.margin == pytest.approx(1 / 1.1 - 1, rel=1e-9)  # a (negative) lower bound
+    assert "above the searched flutter.lambda_max = 100" in above.reasons[0]
+
+
 # ----------------------------------------------------------------- thermal prestress
 E, NU, ALPHA, T, A = 70e9, 0.3, 2.3e-5, 0.003, 0.3
 DT_CR = math.pi**2 * T**2 / (6 * (1 + NU) * A**2 * ALPHA)
