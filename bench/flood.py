@@ -60,8 +60,8 @@ from node_latency import (  # noqa: E402
     _rss_kib,
     bench_domain,
     connect,
+    shutdown,
     start_node,
-    stop_node,
 )
 
 MAX_UPDATE_RATE_HZ = 200.0  # the default config's monitor.max_update_rate_hz
@@ -287,11 +287,9 @@ def main(argv: list[str] | None = None) -> int:
         }
         probe.node.destroy_node()
     finally:
-        rclpy.try_shutdown(context=ctx)
         if flooder is not None and flooder.poll() is None:
             flooder.kill()
-        if node.poll() is None:
-            result["node_exit_code"] = stop_node(node)
+        shutdown(ctx, node, result)
     print(json.dumps(result, indent=2))
     return 0
 

@@ -173,6 +173,13 @@ def connect(probe: Probe, proc: subprocess.Popen, log: IO[str], timeout_s: float
     return k
 
 
+def shutdown(ctx: Context, proc: subprocess.Popen, result: dict[str, Any]) -> None:
+    """Shut the probe's context down and stop the node, its exit code into ``result``."""
+    rclpy.try_shutdown(context=ctx)
+    if proc.poll() is None:
+        result["node_exit_code"] = stop_node(proc)
+
+
 def stop_node(proc: subprocess.Popen) -> int:
     """SIGINT the node subprocess and return its exit code (killed after 5 s)."""
     proc.send_signal(signal.SIGINT)
@@ -317,9 +324,7 @@ def main(argv: list[str] | None = None) -> int:
         }
         probe.node.destroy_node()
     finally:
-        rclpy.try_shutdown(context=ctx)
-        if proc.poll() is None:
-            result["node_exit_code"] = stop_node(proc)
+        shutdown(ctx, proc, result)
     print(json.dumps(result, indent=2))
     return 0
 

@@ -32,8 +32,8 @@ from node_latency import (  # noqa: E402
     bench_domain,
     connect,
     run_phase,
+    shutdown,
     start_node,
-    stop_node,
 )
 
 
@@ -94,9 +94,7 @@ def main(argv: list[str] | None = None) -> int:
         }
         probe.node.destroy_node()
     finally:
-        rclpy.try_shutdown(context=ctx)
-        if proc.poll() is None:
-            result["node_exit_code"] = stop_node(proc)
+        shutdown(ctx, proc, result)
     print(json.dumps(result, indent=2))
     return 0
 

@@ -52,6 +52,18 @@ def _spawn(domain: int, *args: str) -> subprocess.Popen:
     )
 
 
+def _run_node(*args: str) -> subprocess.CompletedProcess:
+    """Run the node to completion (start-up errors), output captured."""
+    return subprocess.run(
+        _node_cmd() + list(args),
+        cwd=REPO,
+        env=_env(new_domain_id(60)),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+
+
 @pytest.fixture(scope="module")
 def monitor() -> FlutterMonitor:
     return FlutterMonitor.from_yaml(CONFIG)
@@ -148,14 +160,7 @@ def _bad_config(tmp_path: Path, old: str, new: str) -> Path:
 )
 def test_bad_config_exits_non_zero_naming_parameter(tmp_path, old, new, word) -> None:
     bad = _bad_config(tmp_path, old, new)
-    proc = subprocess.run(
-        _node_cmd() + ["--ros-args", "--params-file", str(bad)],
-        cwd=REPO,
-        env=_env(new_domain_id(60)),
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
+    proc = _run_node("--ros-args", "--params-file", str(bad))
     assert proc.returncode != 0
     assert word in proc.stderr, proc.stderr
     assert "Traceback" not in proc.stderr + proc.stdout
@@ -164,15 +169,7 @@ def test_bad_config_exits_non_zero_naming_parameter(tmp_path, old, new, word) ->
 
 def test_bad_runtime_override_exits_non_zero(tmp_path) -> None:
     """A ``-p`` override that the loader refuses stops start-up with one clear line."""
-    proc = subprocess.run(
-        _node_cmd()
-        + ["--config", str(CONFIG), "--ros-args", "-p", "monitor.input_timeout_s:=-1.0"],
-        cwd=REPO,
-        env=_env(new_domain_id(60)),
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
+    proc = _run_node("--config", str(CONFIG), "--ros-args", "-p", "monitor.input_timeout_s:=-1.0")
     assert proc.returncode != 0
     assert "monitor.input_timeout_s" in proc.stderr, proc.stderr
     assert "Traceback" not in proc.stderr
