@@ -215,8 +215,14 @@ def flutter_analysis(
     else:
         kappa_b, modes_b = kappa, modes
     a_hat = modal_aero(model, modes_b)
+    natural = modes.T @ (model.mass @ modes_b)  # basis in natural-mode coordinates
     result = coalescence_boundary(
-        kappa_b, a_hat, cfg.lambda_max, cfg.imag_tolerance, kappa_max=float(kappa[-1])
+        kappa_b,
+        a_hat,
+        cfg.lambda_max,
+        cfg.imag_tolerance,
+        kappa_max=float(kappa[-1]),
+        natural=natural,
     )
     freqs = model.omega_ref * np.sqrt(kappa) / (2.0 * np.pi)
     return FlutterAnalysis(kappa, freqs, result, kappa_b, modes_b, a_hat)

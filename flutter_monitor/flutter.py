@@ -1,65 +1,74 @@
 """Flutter-boundary search on a modal aeroelastic problem (paper Eq 27-31).
 
-In M-orthonormal structural modes the undamped problem of Eq 30-31 reads
+In M-orthonormal structural coordinates the undamped problem of Eq 30-31 reads
 
-    (diag(kappa) + lambda A_hat) x = mu x,
+    H(lambda) x = (diag(kappa) + lambda A_hat) x = mu x,
 
 with ``kappa`` the nondimensional natural frequencies (Eq 32) and ``A_hat =
-rho t a Phi^T A Phi`` the modal piston-theory matrix. For real ``lambda`` the
-eigenvalues ``mu`` are real or complex-conjugate pairs. Flutter onset is the
-smallest ``lambda`` at which two real ``mu`` coalesce and turn complex.
+rho t a Phi^T A Phi`` the modal piston-theory matrix. ``H`` is real, so its
+eigenvalues ``mu`` are real or complex-conjugate pairs.
 
-How the onset is decided (robust to round-off and degenerate pairs):
+**Onset.** An eigenvalue is *significant* when ``|Im mu| > imag_tolerance *
+|mu|`` and ``Re mu <= kappa_max`` (the trust window of the basis). Since the
+growth rate over the frequency of a complex pair is ``Im mu / (2 Re mu)``,
+the default ``1e-2`` asks for an instability stronger than 0.5 % modal damping
+would absorb; round-off in exactly degenerate pairs and the weak coalescence
+of nearly degenerate, weakly coupled pairs never count. The onset is the
+smallest ``lambda`` at which a significant eigenvalue exists; it belongs to a
+pair ``P``, and the reported ``lambda_cr`` is where *that* pair last turned
+complex (the zero of its discriminant ``Re((mu_a - mu_b)^2)``), followed by
+continuity, never by position in a sorted list.
 
-1. **Significance test.** An eigenvalue counts as complex only when
-   ``|Im mu| > imag_tolerance * |mu|`` (default ``1e-2``). Since the growth
-   rate over the frequency of a complex pair is ``Im mu / (2 Re mu)``, this
-   asks for an instability stronger than a modal damping ratio of
-   ``imag_tolerance / 2 = 0.5 %`` would absorb. Round-off in an exactly
-   degenerate, uncoupled pair (the (1,2)/(2,1) modes of a square plate, the
-   degenerate pairs of a +-45 degree plate) gives ``|Im mu| ~ 1e-13 |mu|``
-   and never triggers an onset; nor does the weak coalescence of a nearly
-   degenerate, weakly coupled pair: modes 7 and 8 of an SCSC square
-   [0/90]4 plate coalesce at lambda ~ 211 but their ``|Im mu| / |mu|`` stays
-   near ``1e-3`` up to the main (1,2) flutter at ~ 457, where it jumps past
-   ``0.2``. Such weak instabilities are absorbed by any structural damping.
-   The coalescence that does pass the test is reported at the point where the
-   pair turned complex, not where it passed the threshold.
-2. **Trust window.** Only eigenvalues with ``Re mu <= kappa_max`` (the
-   highest structural mode the basis holds exactly) are examined, so that
-   poorly resolved Ritz values of the enrichment vectors cannot create an
-   onset.
-3. **Scan.** ``lambda`` is scanned from 0 on a grid whose step follows the
-   two-mode coalescence estimate of every mode pair (the first chunk ends at
-   twice the smallest estimate), in chunks of doubling length up to
-   ``lambda_max``; each chunk is one batched eigenvalue call.
-4. **No missed crossing.** For every adjacent pair ``k`` of sorted
-   eigenvalues the signed discriminant ``d_k = Re((mu_(k+1) - mu_k)^2)``
-   (positive for a real pair, ``-4 Im^2`` for a complex pair) is analytic
-   in ``lambda`` through a coalescence. Where ``d_k`` has a local minimum
-   on the grid whose parabolic fit dips clearly below zero, the interval is
-   rescanned finely, so a complex bubble between grid points is not missed;
-   two eigenvalues that merely cross (uncoupled modes) stay real on the fine
-   grid and give no onset.
-5. **Root.** In the first interval with a significant complex pair, the
-   zero of ``d_k`` (the coalescence itself) is located by safeguarded
-   quadratic interpolation to ``1e-9`` relative. If the pair was already
-   weakly complex at the interval's start, the onset reported is where
-   ``|Im mu| / |mu|`` reaches the tolerance.
+**Guarantee (Gershgorin certificate).** At each sample ``lambda_j`` the
+search diagonalises ``H = X diag(mu) X^-1`` and writes, for ``h = lambda -
+lambda_j``, ``X^-1 H(lambda) X = M_0 + h B`` with ``B = X^-1 A_hat X``.
+A first-order similarity ``I + h E`` (``E_ik = B_ik / (mu_k - mu_i)`` for
+separated eigenvalues) removes the coupling of separated eigenvalues to first
+order, so that every eigenvalue of ``H(lambda)`` lies in one of the discs
+
+    |z - mu_i - h B_ii| <= nu + |h| a_i + h^2 g_i,
+
+(``a_i``: coupling to close eigenvalues, ``g_i``: a bound on the second-order
+remainder, including the Neumann series of ``(I + h E)^-1`` for ``|h| ||E|| <=
+1/4``; ``nu``: the round-off of ``M_0``). The *reach* ``r_j`` is the largest
+``|h|`` for which every disc is, for all smaller ``|h|``, either outside the
+window, or too close to the real axis to hold a significant eigenvalue, or a
+real-centred disc disjoint from all others (it then holds exactly one
+eigenvalue, which is real, since the disc is its own mirror image). Two
+samples whose reaches overlap therefore certify that no significant eigenvalue
+exists anywhere between them: a complex bubble cannot fall between samples,
+however narrow. The search places samples at the frontier of the certified
+range, with steps set by the reach, until a sample holds a significant
+eigenvalue; it then bisects the gap until a certificate at that sample with
+the pair's two discs exempt (their union disjoint from all other discs, so it
+holds exactly the pair, and every other disc safe) meets the certified range:
+the first significant eigenvalue is then the pair's. The pair's coalescence is
+located by safeguarded quadratic interpolation of its discriminant to ``1e-10``
+relative, the pair being identified in those discs.
+
+When the certificate cannot be completed within ``max_evaluations`` (for
+instance when an exceptional point is hit exactly at every trial point), the
+result says ``certified = False`` and callers must not vouch for it.
+
+**Mode names.** ``modes`` are *natural* mode numbers: the two natural modes
+that carry most of the pair's invariant subspace at onset (by overlap, with
+the optional ``natural`` coordinates, else the basis coordinates in ascending
+``kappa``).
 
 With damping the problem is quadratic, solved in state space, and the onset
-is where the largest growth rate ``Re s`` crosses zero.
+is where the largest growth rate ``Re s`` crosses zero
+(:func:`damped_boundary`).
 """
 
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg.lapack import dgeev as _dgeev
 from scipy.optimize import brentq
 
 __all__ = [
@@ -81,10 +90,14 @@ class FlutterResult:
     found : whether an onset lies below ``lambda_max``
     lambda_cr : nondimensional dynamic pressure at onset (``nan`` when not found)
     kappa_cr : ``Re mu`` (undamped) or ``|s|^2`` (damped) at onset
-    modes : 1-based indices, in ascending order of ``Re mu`` just before onset, of the
-        two modes that coalesce (``None`` when not found or for a single-mode onset)
+    modes : 1-based natural mode numbers (ascending) of the two modes that coalesce
+        (``None`` when not found or for a single-mode onset)
     lambda_max : the search limit
     evaluations : eigenvalue problems solved
+    certified : the Gershgorin certificate covers ``[0, lambda_cr]`` (or ``[0,
+        lambda_max]`` when not found); when False, the result cannot be vouched for
+    lambda_significant : where the pair's ``|Im mu| / |mu|`` first exceeds the
+        tolerance (upper end of the final bracket; ``nan`` when not found)
     """
 
     found: bool
@@ -93,6 +106,8 @@ class FlutterResult:
     modes: tuple[int, int] | None
     lambda_max: float
     evaluations: int
+    certified: bool = True
+    lambda_significant: float = math.nan
 
 
 def aeroelastic_eigenvalues(kappa: NDArray, a_hat: NDArray, lam: NDArray | float) -> NDArray:
@@ -128,101 +143,131 @@ def _triu(n: int) -> tuple[NDArray, NDArray]:
     return np.triu_indices(n, 1)
 
 
-@functools.lru_cache(maxsize=16)
-def _fractions(n: int) -> NDArray:
-    return np.arange(n + 1) / n
+#: Relative gap below which two eigenvalues are "close": their coupling stays first order.
+_CLOSE = 0.05
+#: Largest ``|h| ||E||_inf`` of the first-order similarity (Neumann factor 4/3).
+_NEUMANN = 0.25
 
 
-def _discriminants(mu: NDArray) -> NDArray:
-    diff = mu[..., 1:] - mu[..., :-1]
-    return (diff * diff).real
+@dataclass(frozen=True)
+class _Sample:
+    """Eigen-decomposition of ``H(lam)`` and its Gershgorin disc data (module docstring).
+
+    ``mu`` ``(n,)`` eigenvalues; ``x`` ``(n, n)`` scaled right eigenvectors; ``b``
+    ``(n, n)`` ``X^-1 A_hat X``; ``centre`` disc centres at ``h = 0``; ``nu`` round-off
+    radius; ``a`` ``(n,)`` first-order and ``g`` ``(n,)`` second-order radius rates;
+    ``h_e`` the largest ``|h|`` of the expansion.
+    """
+
+    lam: float
+    mu: NDArray
+    x: NDArray
+    b: NDArray
+    centre: NDArray
+    nu: float
+    a: NDArray
+    g: NDArray
+    h_e: float
+
+    def discs(self, h: float) -> tuple[NDArray, NDArray]:
+        """Centres and radii of the discs at ``lambda = lam + h``."""
+        ah = abs(h)
+        return self.centre + h * np.diag(self.b), self.nu + ah * self.a + ah * ah * self.g
 
 
-class _Problem:
-    """``diag(kappa) + lam A_hat`` with evaluation counting."""
-
-    def __init__(self, kappa: NDArray, a_hat: NDArray, tol: float, kappa_max: float) -> None:
-        self.kappa_max = kappa_max
-        self.a_hat = a_hat
-        self.diag = np.diag(kappa)
-        self.tol = tol
-        self.evaluations = 0
-        self.last = np.sort(kappa.astype(complex))
-
-    def eig(self, lams: NDArray) -> NDArray:
-        """Sorted eigenvalues at each of ``lams``, shape ``(m, n)``."""
-        self.evaluations += lams.size
-        if lams.size == 1:
-            # One matrix: call LAPACK directly (the batched wrapper costs more than geev).
-            wr, wi, _, _, info = _dgeev(
-                lams[0] * self.a_hat + self.diag, compute_vl=0, compute_vr=0, overwrite_a=1
-            )
-            if info != 0:
-                raise np.linalg.LinAlgError(f"dgeev failed (info={info})")
-            mu = np.sort(wr + 1j * wi)[None, :]
-        else:
-            mats = lams[:, None, None] * self.a_hat + self.diag
-            mu = np.sort(np.linalg.eigvals(mats), axis=-1)
-        self.last = mu[-1]
-        return mu
-
-    def complex_rows(self, mu: NDArray) -> NDArray:
-        """``(m, n)`` mask of eigenvalues that count as (significantly) complex."""
-        return (np.abs(mu.imag) > self.tol * np.abs(mu)) & (mu.real <= self.kappa_max)
-
-    def disc(self, lam: float, k: int) -> float:
-        """Signed discriminant ``d_k`` of sorted pair ``k`` at ``lam``."""
-        return float(_discriminants(self.eig(np.array([lam]))[0])[k])
-
-    def excess(self, lam: float, k: int) -> float:
-        """``max(|Im mu| / |mu|)`` of pair ``k`` minus the tolerance, at ``lam``."""
-        mu = self.eig(np.array([lam]))[0][k : k + 2]
-        return float(np.max(np.abs(mu.imag) / np.abs(mu))) - self.tol
-
-
-def _dips(lams: NDArray, d: NDArray) -> list[tuple[float, float]]:
-    """Intervals around strict local minima of ``d[j, k]`` (over j) whose parabola through
-    the three points dips clearly below zero."""
-    out: list[tuple[float, float]] = []
-    if lams.size < 3:
-        return out
-    d0, d1, d2 = d[:-2], d[1:-1], d[2:]
-    local = (d1 < d0) & (d1 < d2)
-    if not np.any(local):
-        return out
-    x0, x1, x2 = lams[:-2, None], lams[1:-1, None], lams[2:, None]
-    # Divided differences of the parabola through the three points.
-    f01 = (d1 - d0) / (x1 - x0)
-    f12 = (d2 - d1) / (x2 - x1)
-    a = (f12 - f01) / (x2 - x0)
+def _expand(kappa: NDArray, a_hat: NDArray, lam: float) -> _Sample | None:
+    """Diagonalise ``H(lam)`` and bound its eigenvalues nearby (``None`` if defective)."""
+    n = kappa.size
+    h = lam * a_hat
+    h[np.diag_indices(n)] += kappa
+    mu, x = np.linalg.eig(h)
+    if not np.all(np.isfinite(mu)):
+        return None
+    try:
+        xi = np.linalg.inv(x)
+    except np.linalg.LinAlgError:
+        return None
+    # Balance the eigenvector scaling (rows of X^-1 and columns of X of equal norm).
+    s = np.sqrt(np.linalg.norm(xi, axis=1) / np.linalg.norm(x, axis=0))
+    x = x * s
+    xi = xi / s[:, None]
+    if not np.all(np.isfinite(xi)) or np.abs(x).max() * np.abs(xi).max() > 1e12:
+        return None
+    mb = xi @ np.hstack([h @ x, a_hat @ x])
+    m0, b = mb[:, :n], mb[:, n:]
+    centre = np.diag(m0).copy()
+    off = np.abs(m0)
+    off[np.diag_indices(n)] = 0.0
+    bd = np.diag(b)
+    gap = np.abs(centre[:, None] - centre[None, :])
+    close = gap <= _CLOSE * 0.5 * (np.abs(centre[:, None]) + np.abs(centre[None, :]))
+    np.fill_diagonal(close, True)
+    b_near = np.where(close, b, 0.0)
+    b_near[np.diag_indices(n)] = 0.0
     with np.errstate(divide="ignore", invalid="ignore"):
-        xm = 0.5 * (x0 + x1) - f01 / (2.0 * a)
-        dm = d0 + f01 * (xm - x0) + a * (xm - x0) * (xm - x1)
-    deep = local & (a > 0) & (xm > x0) & (xm < x2) & (dm < -1e-9 * np.maximum(d0, d2))
-    for j in np.flatnonzero(np.any(deep, axis=1)):
-        out.append((float(lams[j]), float(lams[j + 2])))
-    return out
+        e = np.where(close, 0.0, b / (centre[None, :] - centre[:, None]))
+    f = b @ e - e @ (b_near + np.diag(bd))
+    e_norm = float(np.abs(e).sum(axis=1).max())
+    f_rows = np.abs(f).sum(axis=1)
+    h_e = math.inf if e_norm == 0.0 else _NEUMANN / e_norm
+    # |(I + hE)^-1 - I| <= 1/3 and |(I + hE)^-1| |I + hE| <= 5/3 for |h| |E| <= 1/4.
+    nu = (5.0 / 3.0) * float(off.sum(axis=1).max())
+    g = f_rows + f_rows.max() / 3.0
+    return _Sample(lam, mu, x, b, centre, nu, np.abs(b_near).sum(axis=1), g, h_e)
 
 
-def _first_complex(
-    prob: _Problem, lo: float, mu_lo: NDArray, hi: float, n: int, depth: int
-) -> tuple[NDArray, NDArray, int] | None:
-    """Scan ``(lo, hi]`` in ``n`` steps; return ``(lams, mu, j)`` with row ``j`` the first
-    complex one (``lams``/``mu`` include ``lo`` as row 0), or ``None``."""
-    lams = lo + (hi - lo) * _fractions(n)
-    mu = np.vstack([mu_lo[None, :], prob.eig(lams[1:])])
-    rows = np.flatnonzero(prob.complex_rows(mu).any(axis=1))
-    first = int(rows[0]) if rows.size else lams.size
-    if depth > 0:
-        d = _discriminants(mu[:first])
-        for a, b in _dips(lams[:first], d):
-            ia = int(np.searchsorted(lams, a))
-            hit = _first_complex(prob, a, mu[ia], b, 4, depth - 1)
-            if hit is not None:
-                return hit
-    if rows.size:
-        return lams, mu, first
-    return None
+def _quad_reach(g: NDArray, a: NDArray, c: NDArray) -> NDArray:
+    """Largest ``h >= 0`` with ``g h^2 + a h <= c`` (``g, a >= 0``); ``-inf`` where ``c < 0``."""
+    cp = np.maximum(c, 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        den = a + np.sqrt(a * a + 4.0 * g * cp)
+        r = np.where(den > 0.0, 2.0 * cp / den, np.inf)
+    return np.where(c < 0.0, -np.inf, r)
+
+
+def _reach(s: _Sample, tol: float, kmax: float, exempt: NDArray | None = None) -> float:
+    """Largest ``|h|`` over which every disc of ``s`` is safe (module docstring).
+
+    With ``exempt`` (indices of a pair) those discs need not be safe, but their union
+    must stay disjoint from every other disc.
+    """
+    c = s.centre
+    bd = np.abs(np.diag(s.b))
+    # (1) The disc lies beyond the trust window.
+    h1 = _quad_reach(s.g, bd + s.a, c.real - kmax - s.nu)
+    # (2) It cannot hold a significant eigenvalue: (1 + tol)|Im z| <= tol |z| for every z.
+    k2 = 1.0 + 2.0 * tol
+    h2 = _quad_reach(
+        k2 * s.g, k2 * (s.a + bd), tol * np.abs(c) - (1.0 + tol) * np.abs(c.imag) - k2 * s.nu
+    )
+    # (3) A real-centred disc disjoint from every other disc.
+    db = np.abs(np.diag(s.b)[:, None] - np.diag(s.b)[None, :])
+    gap = np.abs(c[:, None] - c[None, :]) - 2.0 * s.nu
+    h3m = _quad_reach(s.g[:, None] + s.g[None, :], db + s.a[:, None] + s.a[None, :], gap)
+    np.fill_diagonal(h3m, np.inf)
+    real = np.abs(c.imag) <= 1e-14 * np.abs(c)
+    if exempt is None:
+        h3 = np.where(real, h3m.min(axis=1), -np.inf)
+        safe = np.maximum(np.maximum(h1, h2), h3)
+    else:
+        ex = np.zeros(c.size, dtype=bool)
+        ex[exempt] = True
+        h3m[np.ix_(ex, ex)] = np.inf
+        iso = h3m.min(axis=1)
+        safe = np.where(ex, iso, np.maximum(np.maximum(h1, h2), np.where(real, iso, -np.inf)))
+    return float(min(s.h_e, safe.min()))
+
+
+def _pair(s: _Sample, tol: float, kmax: float) -> NDArray | None:
+    """Indices of the significant eigenvalues of ``s`` and their conjugates (``None``)."""
+    mu = s.mu
+    sig = (np.abs(mu.imag) > tol * np.abs(mu)) & (mu.real <= kmax)
+    if not np.any(sig):
+        return None
+    idx = set(np.flatnonzero(sig).tolist())
+    for i in list(idx):
+        idx.add(int(np.argmin(np.abs(mu - np.conj(mu[i])))))
+    return np.array(sorted(idx))
 
 
 def _root(
@@ -231,20 +276,19 @@ def _root(
     ds: list[float],
     a: float,
     b: float,
-    rtol: float = 1e-9,
+    rtol: float = 1e-10,
 ) -> float:
-    """Zero of ``f`` in ``[a, b]`` (``f(a) > 0 > f(b)``) by safeguarded interpolation.
+    """Zero of ``f`` in ``[a, b]`` (``f(a) > 0 >= f(b)``) by safeguarded interpolation.
 
-    ``xs``, ``ds`` are known samples (the bracket ends among them). ``f = d_k`` is
-    analytic with a simple zero at a coalescence, so quadratic interpolation
-    through the three newest samples converges superlinearly; secant and
-    bisection steps keep it inside the bracket. Stops when the next step is
-    below ``rtol`` relative.
+    ``xs``, ``ds`` are known samples (the bracket ends among them). ``f`` is analytic
+    with a simple zero at a coalescence, so quadratic interpolation through the three
+    newest samples converges superlinearly; secant and bisection steps keep it inside
+    the bracket. Stops when the bracket or the next step is below ``rtol`` relative.
     """
     fa = ds[xs.index(a)]
     fb = ds[xs.index(b)]
     tol = rtol * max(abs(b), 1e-300)
-    for _ in range(60):
+    for _ in range(100):
         cand = None
         if len(xs) >= 3:
             (x0, x1, x2), (y0, y1, y2) = xs[-3:], ds[-3:]
@@ -252,30 +296,71 @@ def _root(
                 f01 = (y1 - y0) / (x1 - x0)
                 f12 = (y2 - y1) / (x2 - x1)
                 c2 = (f12 - f01) / (x2 - x0)
-                # y = y2 + bq (x - x2) + c2 (x - x2)^2: zero nearest x2
                 bq = f12 + c2 * (x2 - x1)
                 disc = bq * bq - 4.0 * c2 * y2
                 if disc >= 0.0:
-                    sq = np.sqrt(disc)
+                    sq = math.sqrt(disc)
                     den = bq + sq if bq >= 0 else bq - sq
                     if den != 0.0:
                         cand = x2 - 2.0 * y2 / den
         if cand is None or not (a < cand < b):
-            cand = a - fa * (b - a) / (fb - fa)
+            cand = a - fa * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
             if not (a < cand < b):
                 cand = 0.5 * (a + b)
-        if abs(cand - xs[-1]) <= tol or b - a <= tol:
+        if b - a <= tol or (len(xs) > 2 and abs(cand - xs[-1]) <= 0.1 * tol):
             return float(cand)
         fc = f(cand)
         xs.append(cand)
         ds.append(fc)
         if fc > 0.0:
             a, fa = cand, fc
-        elif fc < 0.0:
-            b, fb = cand, fc
         else:
-            return float(cand)
+            b, fb = cand, fc
+        if b - a <= tol:
+            return float(0.5 * (a + b))
     return 0.5 * (a + b)
+
+
+class _Search:
+    """State of one certified search (see :func:`coalescence_boundary`)."""
+
+    def __init__(self, kappa: NDArray, a_hat: NDArray, tol: float, kmax: float, limit: int):
+        self.kappa = kappa
+        self.a_hat = a_hat
+        self.tol = tol
+        self.kmax = kmax
+        self.limit = limit
+        self.evaluations = 0
+
+    def sample(self, lam: float) -> _Sample | None:
+        self.evaluations += 1
+        return _expand(self.kappa, self.a_hat, lam)
+
+    def members(self, ref: _Sample, pair: NDArray, lam: float) -> tuple[NDArray, NDArray]:
+        """Eigenvalues ``(2,)`` and eigenvectors ``(n, 2)`` at ``lam`` of the pair that holds
+        the discs ``pair`` of ``ref`` (the two nearest to their centres)."""
+        self.evaluations += 1
+        h = lam * self.a_hat
+        h[np.diag_indices(self.kappa.size)] += self.kappa
+        mu, x = np.linalg.eig(h)
+        centres, radii = ref.discs(lam - ref.lam)
+        dist = np.min(np.abs(mu[:, None] - centres[pair][None, :]) / (1.0 + radii[pair]), axis=1)
+        pick = np.argsort(dist, kind="stable")[:2]
+        return mu[pick], x[:, pick]
+
+
+def _disc_value(mu: NDArray) -> float:
+    """Signed discriminant ``Re((mu_a - mu_b)^2)`` of a pair: ``> 0`` real, ``< 0`` complex."""
+    d = mu[0] - mu[1]
+    return float((d * d).real)
+
+
+def _weights(vectors: NDArray, natural: NDArray) -> NDArray:
+    """Share of each natural mode in the real span of ``vectors`` ``(n, k)``, ``(n_nat,)``."""
+    real = np.hstack([vectors.real, vectors.imag])
+    u, sv, _ = np.linalg.svd(real, full_matrices=False)
+    q = u[:, : max(1, int(np.sum(sv > 1e-8 * sv[0])))]
+    return np.sum(np.abs(natural @ q) ** 2, axis=1)
 
 
 def coalescence_boundary(
@@ -284,86 +369,161 @@ def coalescence_boundary(
     lambda_max: float,
     imag_tolerance: float = 1e-2,
     kappa_max: float | None = None,
-    n_grid: int = 8,
+    natural: NDArray | None = None,
+    max_evaluations: int = 2000,
 ) -> FlutterResult:
-    """Smallest ``lambda`` where two eigenvalues of ``diag(kappa) + lambda A_hat`` coalesce
-    into a significantly complex pair (see the module docstring).
+    """Certified smallest ``lambda`` where a pair of ``diag(kappa) + lambda A_hat`` turns
+    significantly complex, reported where that pair coalesced (module docstring).
 
     Parameters
     ----------
-    kappa : ``(n,)`` nondimensional natural frequencies (Ritz values), ascending
+    kappa : ``(n,)`` nondimensional natural frequencies (Ritz values)
     a_hat : ``(n, n)`` modal piston-theory matrix
     lambda_max : search limit
     imag_tolerance : ``|Im mu| / |mu|`` above which a pair counts as complex
     kappa_max : trust window; eigenvalues with larger real part are ignored (default: all)
-    n_grid : grid points per scan chunk
+    natural : ``(n_nat, n)`` coordinates of the basis vectors in the natural modes (for
+        the mode numbers); default: the basis coordinates in ascending ``kappa``
+    max_evaluations : budget of eigen-decompositions before giving up the certificate
     """
     kappa = np.asarray(kappa, dtype=float)
-    kmax = float("inf") if kappa_max is None else float(kappa_max)
-    prob = _Problem(kappa, np.asarray(a_hat, dtype=float), imag_tolerance, kmax)
-    est = two_mode_estimate(kappa, prob.a_hat)
-    # The two-mode estimate is typically 10-30% low; the first chunk reaches twice it.
-    hi = min(lambda_max, 2.0 * est) if np.isfinite(est) else lambda_max / 4.0
-    lo, mu_lo = 0.0, np.sort(kappa.astype(complex))
-    hit = None
-    while lo < lambda_max:
-        hit = _first_complex(prob, lo, mu_lo, hi, n_grid, 1)
-        if hit is not None:
+    a_hat = np.asarray(a_hat, dtype=float)
+    kmax = math.inf if kappa_max is None else float(kappa_max)
+    tol = float(imag_tolerance)
+    lam_max = float(lambda_max)
+    if natural is None:
+        natural = np.eye(kappa.size)[np.argsort(kappa, kind="stable")]
+    srch = _Search(kappa, a_hat, tol, kmax, max_evaluations)
+
+    def not_found(certified: bool) -> FlutterResult:
+        return FlutterResult(False, math.nan, math.nan, None, lam_max, srch.evaluations, certified)
+
+    s0 = srch.sample(0.0)
+    if s0 is None:
+        return not_found(False)
+    if _pair(s0, tol, kmax) is not None:
+        mu = s0.mu
+        return FlutterResult(
+            True, 0.0, float(mu.real.min()), None, lam_max, srch.evaluations, True, 0.0
+        )
+    r0 = _reach(s0, tol, kmax)
+    cert = max(r0, 0.0)  # no significant eigenvalue on [0, cert]
+    step = max(r0, 1e-9 * lam_max)
+    islands: list[tuple[float, float]] = []  # certified intervals beyond ``cert``
+    sig: tuple[_Sample, NDArray, float] | None = None  # (sample, pair, exempt reach)
+    while True:
+        if srch.evaluations >= srch.limit:
+            return (
+                not_found(False)
+                if sig is None
+                else _finish(srch, sig, cert, lam_max, natural, certified=False)
+            )
+        if sig is not None:
+            s_p, pair, r_p = sig
+            if s_p.lam - r_p <= cert:
+                return _finish(srch, sig, cert, lam_max, natural, certified=True)
+            upper = s_p.lam - r_p
+        elif cert >= lam_max:
+            return not_found(True)
+        else:
+            upper = lam_max
+        if islands and islands[0][0] < upper:
+            upper = islands[0][0]
+        gap = upper - cert
+        if sig is not None:
+            lam = cert + 0.5 * gap  # bisect towards the significant sample
+        elif islands:
+            lam = cert + min(step, 0.5 * gap)
+        else:
+            lam = min(cert + step, lam_max)
+        if lam <= cert * (1.0 + 1e-15):
+            if sig is None:
+                return not_found(False)
+            return _finish(srch, sig, cert, lam_max, natural, certified=False)
+        s = srch.sample(lam)
+        if s is None:
+            # An exceptional point at this very sample: try a nearby one.
+            step = 0.5 * (lam - cert)
+            continue
+        pair = _pair(s, tol, kmax)
+        if pair is not None:
+            r_p = _reach(s, tol, kmax, pair) if pair.size == 2 else 0.0
+            sig = (s, pair, max(r_p, 0.0))
+            islands = [iv for iv in islands if iv[0] < lam]
+            continue
+        r = max(_reach(s, tol, kmax), 0.0)
+        if lam - r <= cert:
+            cert = lam + r
+            while islands and islands[0][0] <= cert:
+                cert = max(cert, islands.pop(0)[1])
+            # Never shrink the stride on success: where the reach collapses (a pair
+            # nearing significance) the next sample probes beyond it.
+            step = max(r, step)
+        else:
+            islands.append((lam - r, lam + r))
+            islands.sort()
+            step = max(r, 0.5 * step)
+
+
+def _finish(
+    srch: _Search,
+    sig: tuple[_Sample, NDArray, float],
+    cert: float,
+    lam_max: float,
+    natural: NDArray,
+    certified: bool,
+) -> FlutterResult:
+    """Locate where the pair of the first significant sample last turned complex."""
+    ref, pair, r_p = sig
+    lam_sig = ref.lam
+    if pair.size != 2:
+        # Several pairs at once (the bracket could not separate them): report the lowest.
+        pair = pair[np.argsort(ref.mu[pair].real)[:2]]
+        certified = False
+    lo = max(cert, ref.lam - r_p, 0.0)
+    mu_lo, x_lo = srch.members(ref, pair, lo)
+    hi, mu_hi = ref.lam, ref.mu[pair]
+    d_lo = _disc_value(mu_lo)
+    # Walk back while the pair is (weakly) complex: it turned complex further down.
+    while d_lo <= 0.0 and lo > 0.0:
+        s = srch.sample(lo)
+        if s is None or srch.evaluations >= srch.limit:
+            certified = False
             break
-        lo, hi = hi, min(lambda_max, 2.0 * hi)
-        mu_lo = prob.last
-    if hit is None:
-        return FlutterResult(False, float("nan"), float("nan"), None, lambda_max, prob.evaluations)
-    lams, mu, j = hit
-    cplx = prob.complex_rows(mu[j : j + 1])[0]
-    pairs = np.flatnonzero(cplx[:-1] & cplx[1:])
-    if j == 0 or pairs.size == 0:
-        k = int(pairs[0]) if pairs.size else int(np.argmax(cplx))
-        k = min(k, kappa.size - 2)
-        lam_cr = float(lams[j])
-        mu_cr = mu[j]
+        idx = np.argsort(np.min(np.abs(s.mu[:, None] - mu_lo[None, :]), axis=1))[:2]
+        r = _reach(s, srch.tol, srch.kmax, np.sort(idx))
+        if r <= 0.0:
+            certified = False
+            break
+        hi, mu_hi = lo, mu_lo
+        ref, pair = s, np.sort(idx)
+        lo = max(0.0, lo - r)
+        mu_lo, x_lo = srch.members(ref, pair, lo)
+        d_lo = _disc_value(mu_lo)
+    if d_lo <= 0.0:
+        lam_cr, mu_cr, x_cr = lo, mu_lo, x_lo
     else:
-        best: tuple[float, int] | None = None
-        for k in pairs:
-            k = int(k)
-            d = _discriminants(mu[: j + 1])[:, k]
-            if d[j - 1] > 0.0:
-                # Real at the interval start: the onset is the coalescence itself.
-                i0 = max(j - 2, 0)
-                while i0 < j - 1 and d[i0] <= 0.0:
-                    i0 += 1
-                xs = [float(x) for x in lams[i0 : j + 1]]
-                ds = [float(x) for x in d[i0 : j + 1]]
-                root = _root(lambda x, k=k: prob.disc(x, k), xs, ds, xs[-2], xs[-1])
-            elif j >= 2 and d[j - 2] > 0.0:
-                # Coalesced in the previous interval (e.g. on a grid point): report the
-                # coalescence itself.
-                xs = [float(lams[j - 2]), float(lams[j - 1])]
-                ds = [float(d[j - 2]), float(d[j - 1])]
-                root = (
-                    _root(lambda x, k=k: prob.disc(x, k), xs, ds, xs[0], xs[1])
-                    if ds[1] < 0.0
-                    else xs[1]
-                )
-            else:
-                # Long weakly complex: the onset is where it becomes significant.
-                ea = prob.excess(float(lams[j - 1]), k)
-                eb = prob.excess(float(lams[j]), k)
-                xs, ds = [float(lams[j - 1]), float(lams[j])], [-ea, -eb]
-                root = (
-                    _root(lambda x, k=k: -prob.excess(x, k), xs, ds, xs[0], xs[1])
-                    if ea < 0.0 < eb
-                    else float(lams[j - 1])
-                )
-            if best is None or root < best[0]:
-                best = (root, k)
-        assert best is not None
-        lam_cr, k = best
-        # The last evaluation lies within the root tolerance of lam_cr (for a single pair).
-        mu_cr = prob.last if pairs.size == 1 else prob.eig(np.array([lam_cr]))[0]
-    kappa_cr = float(0.5 * (mu_cr[k].real + mu_cr[k + 1].real))
+        state = {"mu": mu_lo, "x": x_lo}
+
+        def disc(lam: float) -> float:
+            mu, x = srch.members(ref, pair, lam)
+            state["mu"], state["x"] = mu, x
+            return _disc_value(mu)
+
+        d_hi = _disc_value(mu_hi)
+        lam_cr = _root(disc, [lo, hi], [d_lo, d_hi], lo, hi)
+        mu_cr, x_cr = srch.members(ref, pair, lam_cr)
+    w = _weights(x_cr, natural)
+    modes = tuple(sorted(int(i) + 1 for i in np.argsort(w)[::-1][:2]))
     return FlutterResult(
-        True, float(lam_cr), kappa_cr, (k + 1, k + 2), lambda_max, prob.evaluations
+        True,
+        float(lam_cr),
+        float(0.5 * (mu_cr[0].real + mu_cr[1].real)),
+        (modes[0], modes[1]),
+        lam_max,
+        srch.evaluations,
+        certified,
+        float(lam_sig),
     )
 
 

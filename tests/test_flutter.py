@@ -19,7 +19,10 @@ T20 = UniformField(20.0)
 @pytest.mark.parametrize("boundary, ref", [("SSSS", 512.6), ("CCCC", 851.1)], ids=["SSSS", "CCCC"])
 def test_isotropic_square_plate_classic_values(boundary, ref):
     fa = flutter_analysis(PanelModel(isotropic_panel(boundary)), T20)
-    assert fa.flutter.found and fa.flutter.modes == (1, 2)
+    # Natural modes 2 and 3 are the exactly degenerate (1,2)/(2,1) pair: either number
+    # may carry the streamwise (2,1) mode that coalesces with the fundamental.
+    assert fa.flutter.found and fa.flutter.modes in ((1, 2), (1, 3))
+    assert fa.flutter.certified
     assert abs(fa.flutter.lambda_cr / ref - 1) < 5e-3
     # The exactly degenerate (1,2)/(2,1) pair of the square plate gives no false onset.
     assert abs(fa.kappa[1] - fa.kappa[2]) < 1e-6 * fa.kappa[1]
@@ -161,12 +164,37 @@ def test_search_ignores_uncoupled_crossings_and_finds_narrow_bubbles():
     assert res.found and abs(res.lambda_cr / 490.0 - 1) < 1e-9
     assert abs(res.kappa_cr - 2550.0) < 1e-6 * 2550.0
 
-    # The same pair strongly coupled is a real, early onset that must not be missed: it
-    # coalesces at 2e-4 and its growth ratio 0.05 lambda passes 1e-2 at lambda ~ 0.2, far
-    # below the strong pair's 490.
+    # The same pair strongly coupled is a real, early onset that must not be missed: its
+    # growth ratio passes 1e-2 near lambda ~ 0.4, far below the strong pair's 490, and
+    # the onset is reported where that pair coalesced, (k3 - k2) / (2 * 50) = 2e-4.
     a[1, 2], a[2, 1] = 50.0, -50.0
     res = coalescence_boundary(kappa, a, 5000.0)
-    assert res.found and res.modes == (2, 3) and abs(res.lambda_cr / 0.2 - 1) < 1e-4
+    assert res.found and res.modes == (2, 3) and abs(res.lambda_cr / 2e-4 - 1) < 1e-9
+    assert res.certified and res.lambda_significant < 1.0
+
+
+def test_narrow_bubble_between_any_grid_is_found():
+    """A pair that turns complex, significant, and real again within 0.6 % of lambda, with
+    uncoupled spectator modes drifting around it: the certified search finds it.
+
+    For ``[[k1 + lam (c + d), lam p], [-lam p, k2 + lam (c - d)]]`` the discriminant is
+    ``(k2 - k1 - 2 lam d)^2 - 4 lam^2 p^2``, negative for ``lam`` between
+    ``(k2 - k1) / (2 (d + p))`` and ``(k2 - k1) / (2 (d - p))``.
+    """
+    k1, k2, c, d, p = 100.0, 3000.0, -8.62, 10.0, 0.03
+    kappa = np.array([30.0, k1, k2, 5000.0, 9000.0])
+    a = np.zeros((5, 5))
+    a[1, 1], a[2, 2], a[1, 2], a[2, 1] = c + d, c - d, p, -p
+    a[0, 0], a[3, 3], a[4, 4] = 0.1, -2.0, 1.0  # spectators drift, uncoupled
+    lam_in, lam_out = (k2 - k1) / (2 * (d + p)), (k2 - k1) / (2 * (d - p))
+    mid = 0.5 * (lam_in + lam_out)
+    mu = np.linalg.eigvals(np.diag(kappa) + mid * a)
+    assert lam_out / lam_in - 1 < 0.007
+    assert np.max(np.abs(mu.imag) / np.abs(mu)) > 1.2e-2  # significant inside
+    res = coalescence_boundary(kappa, a, 5000.0)
+    assert res.found and res.certified and res.modes == (2, 3)
+    assert abs(res.lambda_cr / lam_in - 1) < 1e-9
+    assert lam_in < res.lambda_significant < lam_out
 
 
 def test_no_flutter_below_limit_is_an_answer():
