@@ -173,13 +173,21 @@ def krylov_vectors(
     return out
 
 
+#: The full path widens its basis until the coalescing natural modes lie at least this
+#: many modes below its top (the trust window).
+OUTSIDE_MARGIN = 4
+#: Largest number of structural modes of the full path's basis.
+MAX_MODES = 128
+
+
 @dataclass(frozen=True)
 class FlutterAnalysis:
     """Full-order result at one temperature field.
 
-    ``kappa`` and ``natural_frequencies_hz`` are the lowest structural modes;
-    ``flutter`` is the undamped coalescence boundary in lambda, searched in the
-    basis ``modes`` (Ritz values ``kappa_basis``, modal aero matrix ``a_hat``).
+    ``kappa`` and ``natural_frequencies_hz`` are the lowest structural modes, whose
+    M-orthonormal shapes are ``natural_shapes`` ``(n_free, n)``; ``flutter`` is the
+    undamped coalescence boundary in lambda, searched in the basis ``modes`` (Ritz
+    values ``kappa_basis``, modal aero matrix ``a_hat``).
     """
 
     kappa: NDArray
@@ -188,6 +196,7 @@ class FlutterAnalysis:
     kappa_basis: NDArray
     modes: NDArray
     a_hat: NDArray
+    natural_shapes: NDArray | None = None
 
     def aeroelastic_kappa(self, lam: float) -> NDArray:
         """Eigenvalues ``mu`` of the aeroelastic problem at ``lam``, sorted, ``(n,)``."""
@@ -203,26 +212,36 @@ def flutter_analysis(
     ``levels`` Krylov blocks ``(K^-1 A)^j Phi``: the static response to the
     aerodynamic loads of the low modes, which carries the contribution of all
     higher modes. It converges far faster than modal truncation (see tests).
+    Without an explicit ``n_modes`` (default ``flutter.n_modes``) the basis is doubled
+    while the coalescing natural modes lie within :data:`OUTSIDE_MARGIN` of its top, so
+    that the pair is resolved wherever the panel puts it (wide panels put many spanwise
+    modes between the two flutter modes).
     """
     cfg = model.config.flutter
     n = cfg.n_modes if n_modes is None else n_modes
     k = effective_stiffness(model, field)
-    kappa, modes = natural_modes(model, field, n)
-    if levels > 0:
-        lu = spla.splu(k.tocsc())
-        basis = np.hstack(krylov_vectors(lu, model.aero, modes, levels))
-        kappa_b, modes_b = orthonormal_ritz(model, k, basis)
-    else:
-        kappa_b, modes_b = kappa, modes
-    a_hat = modal_aero(model, modes_b)
-    natural = modes.T @ (model.mass @ modes_b)  # basis in natural-mode coordinates
-    result = coalescence_boundary(
-        kappa_b,
-        a_hat,
-        cfg.lambda_max,
-        cfg.imag_tolerance,
-        kappa_max=float(kappa[-1]),
-        natural=natural,
-    )
+    lu = spla.splu(k.tocsc()) if levels > 0 else None
+    while True:
+        kappa, modes = natural_modes(model, field, n)
+        if lu is not None:
+            basis = np.hstack(krylov_vectors(lu, model.aero, modes, levels))
+            kappa_b, modes_b = orthonormal_ritz(model, k, basis)
+        else:
+            kappa_b, modes_b = kappa, modes
+        a_hat = modal_aero(model, modes_b)
+        natural = modes.T @ (model.mass @ modes_b)  # basis in natural-mode coordinates
+        result = coalescence_boundary(
+            kappa_b,
+            a_hat,
+            cfg.lambda_max,
+            cfg.imag_tolerance,
+            kappa_max=float(kappa[-1]),
+            natural=natural,
+        )
+        # The pair must lie well inside the basis: else widen it (up to MAX_MODES).
+        top = max(result.modes) if result.found and result.modes else 0
+        if n_modes is not None or top <= n - OUTSIDE_MARGIN or 2 * n > MAX_MODES:
+            break
+        n = min(2 * n, MAX_MODES)
     freqs = model.omega_ref * np.sqrt(kappa) / (2.0 * np.pi)
-    return FlutterAnalysis(kappa, freqs, result, kappa_b, modes_b, a_hat)
+    return FlutterAnalysis(kappa, freqs, result, kappa_b, modes_b, a_hat, modes)

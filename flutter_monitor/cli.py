@@ -25,8 +25,10 @@ def _analyze(args: argparse.Namespace) -> int:
     from .analysis import SingularPanelError, beta_of_mach, flutter_analysis
     from .boundary import UnsupportedPanelError
     from .config import ConfigError, load_config
+    from .margin import flight_margins
     from .materials import MaterialRangeError
     from .model import PanelModel
+    from .modeshape import half_waves
     from .thermal import LinearField
 
     try:
@@ -57,10 +59,15 @@ def _analyze(args: argparse.Namespace) -> int:
         "lambda_cr": res.lambda_cr if res.found else None,
         "kappa_cr": res.kappa_cr if res.found else None,
         "coalescing_modes": list(res.modes) if res.modes else None,
+        "coalescing_half_waves": None,
+        "search_certified": res.certified,
         "lambda_max": res.lambda_max,
         "kappa": fa.kappa.tolist(),
         "natural_frequencies_hz": fa.natural_frequencies_hz.tolist(),
+        "half_waves": half_waves(model, fa.natural_shapes).tolist(),
     }
+    if res.modes:
+        out["coalescing_half_waves"] = [out["half_waves"][j - 1] for j in res.modes]
     if args.mach is not None:
         try:
             beta = beta_of_mach(args.mach, cfg.aero.beta)
@@ -74,8 +81,7 @@ def _analyze(args: argparse.Namespace) -> int:
             return 2
         q = args.dynamic_pressure
         lam = model.lambda_from_q(q, beta)
-        lam_cr = res.lambda_cr if res.found else res.lambda_max
-        q_cr = model.q_from_lambda(lam_cr, beta)
+        fm = flight_margins(model, res, q, beta)
         mu = fa.aeroelastic_kappa(lam)
         freqs = model.omega_ref * np.sqrt(mu.astype(complex)).real / (2 * np.pi)
         out.update(
@@ -83,9 +89,9 @@ def _analyze(args: argparse.Namespace) -> int:
             dynamic_pressure_pa=q,
             beta=beta,
             lambda_now=lam,
-            critical_dynamic_pressure_pa=q_cr,
-            margin=q_cr / q - 1.0,
-            eas_margin=math.sqrt(q_cr / q) - 1.0,
+            critical_dynamic_pressure_pa=fm.critical_dynamic_pressure_pa,
+            margin=fm.margin,
+            eas_margin=fm.eas_margin,
             frequencies_hz=freqs[:12].tolist(),
         )
     if args.plot:
@@ -103,12 +109,16 @@ def _analyze(args: argparse.Namespace) -> int:
         + "  ".join(f"{f:10.2f}" for f in fa.natural_frequencies_hz[:6])
     )
     if res.found:
+        waves = out["coalescing_half_waves"] or [None, None]
         print(
             f"flutter: lambda_cr = {res.lambda_cr:.3f}, kappa_cr = {res.kappa_cr:.2f}, "
-            f"modes {res.modes[0]} and {res.modes[1]} coalesce"
+            f"natural modes {res.modes[0]} {tuple(waves[0])} and {res.modes[1]} "
+            f"{tuple(waves[1])} coalesce"
             if res.modes
-            else ""
+            else f"flutter: lambda_cr = {res.lambda_cr:.3f}"
         )
+        if not res.certified:
+            print("warning: the search could not certify that no earlier onset exists")
     else:
         print(f"flutter: none below lambda = {res.lambda_max:g}")
     if args.mach is not None:

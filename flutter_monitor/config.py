@@ -24,14 +24,18 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import MISSING, dataclass, field, fields
+from dataclasses import MISSING, dataclass, field, fields, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+import numpy as np
 import yaml
 
 from .boundary import validate_boundary
 from .materials import PlyMaterial
+
+if TYPE_CHECKING:
+    from .envelope import Envelope
 
 __all__ = [
     "AeroConfig",
@@ -219,44 +223,116 @@ class DampingConfig:
 
 @dataclass(frozen=True)
 class ReducedConfig:
-    """Envelope and size of the offline reduced basis used by the online monitor.
+    """Envelope, certification and size of the online engine's reduced model.
 
-    Temperatures [°C]: the basis is trained on uniform fields from ``t_min_c`` to
-    ``t_max_c`` and leading-trailing differences up to ``gradient_max_c``.
-    ``flutter_modes``: lowest modes of the reduced model whose Krylov enrichment forms the
-    online flutter basis (of twice that size); ``snapshot_modes``: structural modes per
-    training field; ``max_size``: largest reduced basis.
+    Temperatures [°C]: the online engine is trained and certified on linear fields whose
+    edge temperatures lie in ``[t_min_c, t_max_c]`` and differ by at most
+    ``gradient_max_c``. Left out (``None``), they come from the material table
+    (:mod:`flutter_monitor.envelope`) and :class:`PanelConfig` fills them in; an explicit
+    value that extrapolates a modulus to zero or below is refused.
+
+    ``flutter_modes``: lowest modes of the reduced model that form, with their Krylov
+    enrichment, the online flutter basis (trust window: the highest of them); ``0``
+    (default) lets the certification choose it from the panel. ``snapshot_modes``:
+    structural modes per training field (at least; the certification may add more).
+    ``max_size``: largest reduced basis the certification may grow to before it gives up.
+    ``lambda_rtol`` and ``frequency_rtol``: the agreement with the full-order path that
+    the certification demands on its validation fields (``validation_fields`` seeded
+    random fields beside the envelope's corners and centre).
     """
 
-    t_min_c: float = -100.0
-    t_max_c: float = 500.0
-    gradient_max_c: float = 250.0
-    flutter_modes: int = 4
+    t_min_c: float | None = None
+    t_max_c: float | None = None
+    gradient_max_c: float | None = None
+    flutter_modes: int = 0
     snapshot_modes: int = 12
-    max_size: int = 24
+    max_size: int = 96
+    lambda_rtol: float = 1e-3
+    frequency_rtol: float = 1e-5
+    validation_fields: int = 7
 
     def __post_init__(self) -> None:
         for n in ("t_min_c", "t_max_c"):
-            object.__setattr__(self, n, _finite(f"reduced.{n}", getattr(self, n)))
-        if self.t_min_c < -273.15 or self.t_max_c <= self.t_min_c:
-            raise ConfigError(
-                f"reduced.t_min_c/t_max_c: ({self.t_min_c!r}, {self.t_max_c!r}) must satisfy "
-                "-273.15 <= t_min_c < t_max_c"
+            if getattr(self, n) is not None:
+                t = _finite(f"reduced.{n}", getattr(self, n))
+                if t < -273.15:
+                    raise ConfigError(f"reduced.{n}: {t!r} lies below -273.15 °C")
+                object.__setattr__(self, n, t)
+        if self.t_min_c is not None and self.t_max_c is not None:
+            if self.t_max_c <= self.t_min_c:
+                raise ConfigError(
+                    f"reduced.t_max_c: {self.t_max_c!r} must be above reduced.t_min_c "
+                    f"({self.t_min_c!r})"
+                )
+        if self.gradient_max_c is not None:
+            object.__setattr__(
+                self,
+                "gradient_max_c",
+                _finite("reduced.gradient_max_c", self.gradient_max_c, nonneg=True),
             )
-        object.__setattr__(
-            self,
-            "gradient_max_c",
-            _finite("reduced.gradient_max_c", self.gradient_max_c, nonneg=True),
-        )
         for n, lo, hi in (
-            ("flutter_modes", 2, 20),
-            ("snapshot_modes", 6, 80),
-            ("max_size", 12, 200),
+            ("flutter_modes", 0, 40),
+            ("snapshot_modes", 6, 120),
+            ("max_size", 12, 240),
+            ("validation_fields", 5, 100),
         ):
             v = getattr(self, n)
             if isinstance(v, bool) or int(v) != v or not lo <= int(v) <= hi:
                 raise ConfigError(f"reduced.{n}: {v!r} must be an integer from {lo} to {hi}")
             object.__setattr__(self, n, int(v))
+        if 0 < self.flutter_modes < 2:
+            raise ConfigError(
+                f"reduced.flutter_modes: {self.flutter_modes!r} must be 0 (automatic) or >= 2"
+            )
+        for n, lo, hi in (("lambda_rtol", 1e-8, 0.1), ("frequency_rtol", 1e-10, 0.1)):
+            v = _finite(f"reduced.{n}", getattr(self, n), positive=True)
+            if not lo <= v <= hi:
+                raise ConfigError(f"reduced.{n}: {v!r} must be in [{lo:g}, {hi:g}]")
+            object.__setattr__(self, n, v)
+
+    def resolved(self, material: PlyMaterial) -> ReducedConfig:
+        """A copy with the envelope filled in from ``material`` and checked against it.
+
+        Raises :class:`ConfigError` when an explicit limit extrapolates a modulus to zero
+        or below (the message names the key, its value and the limit).
+        """
+        from .envelope import default_limits, modulus_limits
+
+        lo_d, hi_d = default_limits(material)
+        zero_lo, zero_hi, name_lo, name_hi = modulus_limits(material)
+        t_min = lo_d if self.t_min_c is None else self.t_min_c
+        t_max = hi_d if self.t_max_c is None else self.t_max_c
+        if t_max >= zero_hi:
+            raise ConfigError(
+                f"reduced.t_max_c: {t_max!r} °C extrapolates material.{name_hi} to zero or "
+                f"below; allowed: below {zero_hi:.6g} °C"
+            )
+        if t_min <= zero_lo:
+            raise ConfigError(
+                f"reduced.t_min_c: {t_min!r} °C extrapolates material.{name_lo} to zero or "
+                f"below; allowed: above {zero_lo:.6g} °C"
+            )
+        if t_max <= t_min:
+            key = "t_max_c" if self.t_max_c is not None else "t_min_c"
+            raise ConfigError(
+                f"reduced.{key}: envelope ({t_min!r}, {t_max!r}) °C is empty; "
+                "allowed: t_min_c < t_max_c"
+            )
+        try:
+            material.properties(np.array([t_min, t_max]))
+        except ValueError as exc:
+            raise ConfigError(f"reduced.t_min_c/t_max_c: ({t_min!r}, {t_max!r}): {exc}") from None
+        grad = t_max - t_min if self.gradient_max_c is None else self.gradient_max_c
+        return replace(self, t_min_c=float(t_min), t_max_c=float(t_max), gradient_max_c=grad)
+
+    @property
+    def envelope(self) -> Envelope:
+        """The resolved envelope (after :meth:`resolved`)."""
+        from .envelope import Envelope
+
+        if self.t_min_c is None or self.t_max_c is None or self.gradient_max_c is None:
+            raise ValueError("reduced config not resolved against a material")
+        return Envelope(self.t_min_c, self.t_max_c, self.gradient_max_c)
 
 
 _INPUT_TYPES = ("std_msgs/Float64", "sensor_msgs/Temperature")
@@ -333,6 +409,14 @@ class PanelConfig:
                 f"allowed: at most {MAX_ELEMENT_ASPECT_RATIO:g} (choose nx:ny close to "
                 "length_m:width_m)"
             )
+
+        # The online engine's envelope: explicit reduced.* limits, else from the material.
+        object.__setattr__(self, "_envelope", self.reduced.resolved(self.material).envelope)
+
+    @property
+    def envelope(self) -> Envelope:
+        """Temperature envelope of the online engine (:mod:`flutter_monitor.envelope`)."""
+        return self.__dict__["_envelope"]
 
     @property
     def stress_free_temperature_c(self) -> float:

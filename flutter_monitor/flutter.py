@@ -69,6 +69,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg.lapack import dgeev as _dgeev
 from scipy.optimize import brentq
 
 __all__ = [
@@ -147,6 +148,10 @@ def _triu(n: int) -> tuple[NDArray, NDArray]:
 _CLOSE = 0.05
 #: Largest ``|h| ||E||_inf`` of the first-order similarity (Neumann factor 4/3).
 _NEUMANN = 0.25
+#: Samples per step while no significant eigenvalue has been seen, and in the gap below
+#: a significant sample (sequential: each sample's reach sets the next step).
+_BATCH = 1
+_SIG_BATCH = 1
 
 
 @dataclass(frozen=True)
@@ -156,7 +161,8 @@ class _Sample:
     ``mu`` ``(n,)`` eigenvalues; ``x`` ``(n, n)`` scaled right eigenvectors; ``b``
     ``(n, n)`` ``X^-1 A_hat X``; ``centre`` disc centres at ``h = 0``; ``nu`` round-off
     radius; ``a`` ``(n,)`` first-order and ``g`` ``(n,)`` second-order radius rates;
-    ``h_e`` the largest ``|h|`` of the expansion.
+    ``h_e`` the largest ``|h|`` of the expansion; ``reach`` the certified ``|h|``
+    (:func:`_reach`).
     """
 
     lam: float
@@ -168,6 +174,7 @@ class _Sample:
     a: NDArray
     g: NDArray
     h_e: float
+    reach: float
 
     def discs(self, h: float) -> tuple[NDArray, NDArray]:
         """Centres and radii of the discs at ``lambda = lam + h``."""
@@ -175,12 +182,37 @@ class _Sample:
         return self.centre + h * np.diag(self.b), self.nu + ah * self.a + ah * ah * self.g
 
 
-def _expand(kappa: NDArray, a_hat: NDArray, lam: float) -> _Sample | None:
-    """Diagonalise ``H(lam)`` and bound its eigenvalues nearby (``None`` if defective)."""
-    n = kappa.size
-    h = lam * a_hat
-    h[np.diag_indices(n)] += kappa
-    mu, x = np.linalg.eig(h)
+def _eig(h: NDArray, vectors: bool = True) -> tuple[NDArray, NDArray | None]:
+    """Eigenvalues ``(n,)`` and complex right eigenvectors ``(n, n)`` of a real matrix
+    (LAPACK ``dgeev``, unpacked from its real storage of conjugate pairs)."""
+    wr, wi, _, vr, info = _dgeev(h, compute_vl=0, compute_vr=int(vectors))
+    if info != 0:
+        raise np.linalg.LinAlgError(f"dgeev failed (info={info})")
+    mu = wr + 1j * wi
+    if not vectors:
+        return mu, None
+    x = vr.astype(complex)
+    first = np.flatnonzero(wi > 0.0)
+    if first.size:
+        re, im = vr[:, first], vr[:, first + 1]
+        x[:, first] = re + 1j * im
+        x[:, first + 1] = re - 1j * im
+    return mu, x
+
+
+def _quad_reach(g: NDArray, a: NDArray, c: NDArray) -> NDArray:
+    """Largest ``h >= 0`` with ``g h^2 + a h <= c`` (``g, a >= 0``); ``-inf`` where ``c < 0``."""
+    cp = np.maximum(c, 0.0)
+    den = a + np.sqrt(a * a + 4.0 * g * cp)
+    return np.where(c < 0.0, -np.inf, 2.0 * cp / np.maximum(den, 1e-300))
+
+
+def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) -> _Sample | None:
+    """Diagonalise ``H(lam) = diag + lam A_hat`` and bound its eigenvalues nearby
+    (module docstring); ``None`` for a numerically defective sample."""
+    h = diag + lam * a_hat
+    mu, x = _eig(h)
+    assert x is not None
     if not np.all(np.isfinite(mu)):
         return None
     try:
@@ -188,41 +220,49 @@ def _expand(kappa: NDArray, a_hat: NDArray, lam: float) -> _Sample | None:
     except np.linalg.LinAlgError:
         return None
     # Balance the eigenvector scaling (rows of X^-1 and columns of X of equal norm).
-    s = np.sqrt(np.linalg.norm(xi, axis=1) / np.linalg.norm(x, axis=0))
-    x = x * s
-    xi = xi / s[:, None]
+    sc = np.sqrt(
+        np.sqrt((xi.real**2 + xi.imag**2).sum(axis=1) / (x.real**2 + x.imag**2).sum(axis=0))
+    )
+    x = x * sc
+    xi = xi / sc[:, None]
     if not np.all(np.isfinite(xi)) or np.abs(x).max() * np.abs(xi).max() > 1e12:
         return None
+    n = mu.size
     mb = xi @ np.hstack([h @ x, a_hat @ x])
     m0, b = mb[:, :n], mb[:, n:]
-    centre = np.diag(m0).copy()
-    off = np.abs(m0)
-    off[np.diag_indices(n)] = 0.0
-    bd = np.diag(b)
-    gap = np.abs(centre[:, None] - centre[None, :])
-    close = gap <= _CLOSE * 0.5 * (np.abs(centre[:, None]) + np.abs(centre[None, :]))
-    np.fill_diagonal(close, True)
-    b_near = np.where(close, b, 0.0)
-    b_near[np.diag_indices(n)] = 0.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        e = np.where(close, 0.0, b / (centre[None, :] - centre[:, None]))
-    f = b @ e - e @ (b_near + np.diag(bd))
-    e_norm = float(np.abs(e).sum(axis=1).max())
-    f_rows = np.abs(f).sum(axis=1)
-    h_e = math.inf if e_norm == 0.0 else _NEUMANN / e_norm
+    # Centres are the eigenvalues; everything else of X^-1 H X is round-off, radius nu.
+    m0[np.diag_indices(n)] -= mu
     # |(I + hE)^-1 - I| <= 1/3 and |(I + hE)^-1| |I + hE| <= 5/3 for |h| |E| <= 1/4.
-    nu = (5.0 / 3.0) * float(off.sum(axis=1).max())
+    nu = (5.0 / 3.0) * float(np.abs(m0).sum(axis=1).max())
+    dc = mu[None, :] - mu[:, None]
+    am = np.abs(mu)
+    close = np.abs(dc) <= _CLOSE * 0.5 * (am[:, None] + am[None, :])
+    b_close = b * close  # the diagonal and the coupling of close eigenvalues
+    e = (b - b_close) / np.where(close, 1.0, dc)
+    f = b @ e - e @ b_close
+    bd = b.diagonal()
+    abd = np.abs(bd)
+    a_near = np.abs(b_close).sum(axis=1) - abd
+    f_rows = np.abs(f).sum(axis=1)
     g = f_rows + f_rows.max() / 3.0
-    return _Sample(lam, mu, x, b, centre, nu, np.abs(b_near).sum(axis=1), g, h_e)
-
-
-def _quad_reach(g: NDArray, a: NDArray, c: NDArray) -> NDArray:
-    """Largest ``h >= 0`` with ``g h^2 + a h <= c`` (``g, a >= 0``); ``-inf`` where ``c < 0``."""
-    cp = np.maximum(c, 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        den = a + np.sqrt(a * a + 4.0 * g * cp)
-        r = np.where(den > 0.0, 2.0 * cp / den, np.inf)
-    return np.where(c < 0.0, -np.inf, r)
+    e_norm = float(np.abs(e).sum(axis=1).max())
+    h_e = _NEUMANN / e_norm if e_norm > 0.0 else math.inf
+    # (1) beyond the window, (2) too close to the real axis to be significant, or
+    # (3) a real-centred disc disjoint from every other disc.
+    h1 = _quad_reach(g, abd + a_near, mu.real - kmax - nu)
+    k2 = 1.0 + 2.0 * tol
+    h2 = _quad_reach(
+        k2 * g, k2 * (a_near + abd), tol * am - (1.0 + tol) * np.abs(mu.imag) - k2 * nu
+    )
+    h3m = _quad_reach(
+        g[:, None] + g[None, :],
+        np.abs(bd[:, None] - bd[None, :]) + a_near[:, None] + a_near[None, :],
+        np.abs(dc) - 2.0 * nu,
+    )
+    np.fill_diagonal(h3m, np.inf)
+    h3 = np.where(mu.imag == 0.0, h3m.min(axis=1), -np.inf)
+    reach = min(h_e, float(np.maximum(np.maximum(h1, h2), h3).min()))
+    return _Sample(lam, mu, x, b, mu, nu, a_near, g, h_e, reach)
 
 
 def _reach(s: _Sample, tol: float, kmax: float, exempt: NDArray | None = None) -> float:
@@ -331,22 +371,27 @@ class _Search:
         self.kmax = kmax
         self.limit = limit
         self.evaluations = 0
+        self.diag = np.diag(kappa)
 
     def sample(self, lam: float) -> _Sample | None:
-        self.evaluations += 1
-        return _expand(self.kappa, self.a_hat, lam)
+        return self.samples([lam])[0]
 
-    def members(self, ref: _Sample, pair: NDArray, lam: float) -> tuple[NDArray, NDArray]:
+    def samples(self, lams: list[float]) -> list[_Sample | None]:
+        """Expansions at ``lams``."""
+        self.evaluations += len(lams)
+        return [_expand(self.diag, self.a_hat, float(lam), self.tol, self.kmax) for lam in lams]
+
+    def members(
+        self, ref: _Sample, pair: NDArray, lam: float, vectors: bool = False
+    ) -> tuple[NDArray, NDArray | None]:
         """Eigenvalues ``(2,)`` and eigenvectors ``(n, 2)`` at ``lam`` of the pair that holds
         the discs ``pair`` of ``ref`` (the two nearest to their centres)."""
         self.evaluations += 1
-        h = lam * self.a_hat
-        h[np.diag_indices(self.kappa.size)] += self.kappa
-        mu, x = np.linalg.eig(h)
+        mu, x = _eig(self.diag + lam * self.a_hat, vectors)
         centres, radii = ref.discs(lam - ref.lam)
         dist = np.min(np.abs(mu[:, None] - centres[pair][None, :]) / (1.0 + radii[pair]), axis=1)
         pick = np.argsort(dist, kind="stable")[:2]
-        return mu[pick], x[:, pick]
+        return mu[pick], (None if x is None else x[:, pick])
 
 
 def _disc_value(mu: NDArray) -> float:
@@ -406,7 +451,7 @@ def coalescence_boundary(
         return FlutterResult(
             True, 0.0, float(mu.real.min()), None, lam_max, srch.evaluations, True, 0.0
         )
-    r0 = _reach(s0, tol, kmax)
+    r0 = s0.reach
     cert = max(r0, 0.0)  # no significant eigenvalue on [0, cert]
     step = max(r0, 1e-9 * lam_max)
     islands: list[tuple[float, float]] = []  # certified intervals beyond ``cert``
@@ -431,38 +476,39 @@ def coalescence_boundary(
             upper = islands[0][0]
         gap = upper - cert
         if sig is not None:
-            lam = cert + 0.5 * gap  # bisect towards the significant sample
+            # Divide the gap below the significant sample into equal parts.
+            lams = [cert + gap * (j + 1) / (_SIG_BATCH + 1) for j in range(_SIG_BATCH)]
         elif islands:
-            lam = cert + min(step, 0.5 * gap)
+            lams = [cert + min(step, 0.5 * gap)]
         else:
-            lam = min(cert + step, lam_max)
-        if lam <= cert * (1.0 + 1e-15):
+            lams = sorted({min(cert + step * (1.0 + 1.6 * j), lam_max) for j in range(_BATCH)})
+        if lams[0] <= cert * (1.0 + 1e-15):
             if sig is None:
                 return not_found(False)
             return _finish(srch, sig, cert, lam_max, natural, certified=False)
-        s = srch.sample(lam)
-        if s is None:
-            # An exceptional point at this very sample: try a nearby one.
-            step = 0.5 * (lam - cert)
-            continue
-        pair = _pair(s, tol, kmax)
-        if pair is not None:
-            r_p = _reach(s, tol, kmax, pair) if pair.size == 2 else 0.0
-            sig = (s, pair, max(r_p, 0.0))
-            islands = [iv for iv in islands if iv[0] < lam]
-            continue
-        r = max(_reach(s, tol, kmax), 0.0)
-        if lam - r <= cert:
-            cert = lam + r
-            while islands and islands[0][0] <= cert:
-                cert = max(cert, islands.pop(0)[1])
-            # Never shrink the stride on success: where the reach collapses (a pair
-            # nearing significance) the next sample probes beyond it.
-            step = max(r, step)
-        else:
-            islands.append((lam - r, lam + r))
-            islands.sort()
-            step = max(r, 0.5 * step)
+        for lam, s in zip(lams, srch.samples(lams), strict=True):
+            if s is None:
+                # An exceptional point at this very sample: try nearer ones.
+                step = 0.5 * (lam - cert)
+                break
+            pair = _pair(s, tol, kmax)
+            if pair is not None:
+                r_p = _reach(s, tol, kmax, pair) if pair.size == 2 else 0.0
+                sig = (s, pair, max(r_p, 0.0))
+                islands = [iv for iv in islands if iv[0] < lam]
+                break
+            r = max(s.reach, 0.0)
+            if lam - r <= cert:
+                cert = max(cert, lam + r)
+                while islands and islands[0][0] <= cert:
+                    cert = max(cert, islands.pop(0)[1])
+                # Never shrink the stride on success: where the reach collapses (a pair
+                # nearing significance) the next sample probes beyond it.
+                step = max(r, step)
+            else:
+                islands.append((lam - r, lam + r))
+                islands.sort()
+                step = max(r, 0.5 * step)
 
 
 def _finish(
@@ -481,7 +527,7 @@ def _finish(
         pair = pair[np.argsort(ref.mu[pair].real)[:2]]
         certified = False
     lo = max(cert, ref.lam - r_p, 0.0)
-    mu_lo, x_lo = srch.members(ref, pair, lo)
+    mu_lo = srch.members(ref, pair, lo)[0]
     hi, mu_hi = ref.lam, ref.mu[pair]
     d_lo = _disc_value(mu_lo)
     # Walk back while the pair is (weakly) complex: it turned complex further down.
@@ -498,21 +544,19 @@ def _finish(
         hi, mu_hi = lo, mu_lo
         ref, pair = s, np.sort(idx)
         lo = max(0.0, lo - r)
-        mu_lo, x_lo = srch.members(ref, pair, lo)
+        mu_lo = srch.members(ref, pair, lo)[0]
         d_lo = _disc_value(mu_lo)
     if d_lo <= 0.0:
-        lam_cr, mu_cr, x_cr = lo, mu_lo, x_lo
+        lam_cr = lo
     else:
-        state = {"mu": mu_lo, "x": x_lo}
 
         def disc(lam: float) -> float:
-            mu, x = srch.members(ref, pair, lam)
-            state["mu"], state["x"] = mu, x
-            return _disc_value(mu)
+            return _disc_value(srch.members(ref, pair, lam)[0])
 
         d_hi = _disc_value(mu_hi)
         lam_cr = _root(disc, [lo, hi], [d_lo, d_hi], lo, hi)
-        mu_cr, x_cr = srch.members(ref, pair, lam_cr)
+    mu_cr, x_cr = srch.members(ref, pair, lam_cr, vectors=True)
+    assert x_cr is not None
     w = _weights(x_cr, natural)
     modes = tuple(sorted(int(i) + 1 for i in np.argsort(w)[::-1][:2]))
     return FlutterResult(

@@ -10,9 +10,10 @@ Online (:meth:`FlutterMonitor.update`), for Mach ``M``, dynamic pressure
 1. evaluate the ply stiffness at the column-edge temperatures (Eq 12) and
    combine the precomputed zone stiffnesses (Eq 10-11);
 2. solve the reduced structural eigenproblem (natural frequencies);
-3. search the undamped coalescence boundary ``lambda_cr`` (Eq 31) in the
-   lowest ``reduced.flutter_modes`` modes, or with damping on the growth-rate
-   boundary (Eq 17-18);
+3. search the undamped coalescence boundary ``lambda_cr`` (Eq 31) with the
+   certified search of :mod:`flutter_monitor.flutter` in the flutter basis that
+   the offline certification chose for the panel (:mod:`flutter_monitor.reduced`),
+   or with damping on the growth-rate boundary (Eq 17-18);
 4. report ``q_cr = lambda_cr beta D_ref / (2 a^3)``, the margin
    ``q_cr / q - 1``, the equivalent-airspeed margin ``sqrt(q_cr / q) - 1``
    and the aeroelastic frequencies at the current ``lambda = 2 q a^3 /
@@ -44,11 +45,14 @@ from .analysis import (
     thermal_buckling_factor,
 )
 from .config import MonitorConfig, PanelConfig, load_config
-from .flutter import FlutterResult, coalescence_boundary, damped_boundary, damped_eigenvalues
+from .flutter import FlutterResult, damped_boundary, damped_eigenvalues
 from .laminate import reduced_stiffness
+from .margin import Q_MIN_PA, flight_margins
 from .materials import MaterialRangeError
 from .model import PanelModel
-from .reduced import ReducedModel, build_reduced_model
+from .modeshape import dominant_half_waves, sine_coefficients
+from .modeshape import half_waves as mode_half_waves
+from .reduced import Certificate, ReducedModel, build_certified_model
 from .thermal import LinearField, TemperatureField
 
 __all__ = ["FlightCondition", "FlutterMonitor", "MonitorReport", "Status"]
@@ -59,8 +63,6 @@ log = logging.getLogger(__name__)
 LOW_MACH_WARNING = 1.6
 #: Dynamic pressures above this are rejected as absurd [Pa] (about 100 atm).
 Q_MAX_PA = 1.0e7
-#: Below this dynamic pressure [Pa] there is no flow to speak of: no margin is defined.
-Q_MIN_PA = 1.0
 #: Mach numbers above this are rejected as absurd.
 MACH_MAX = 30.0
 #: Number of frequencies reported.
@@ -104,7 +106,13 @@ class MonitorReport:
     frequencies_hz : aeroelastic frequencies at the current condition, ``(6,)`` [Hz]
     natural_frequencies_hz : structural frequencies at the current temperatures [Hz]
     damping_ratios : modal damping ratios at the current condition (damping on), else None
-    coalescing_modes : 1-based mode pair that coalesces at onset
+    coalescing_modes : natural mode numbers (1-based, ascending) of the pair that
+        coalesces at onset
+    coalescing_half_waves : dominant half-wave numbers ``((m, n), (m, n))`` of those two
+        natural modes (along the flow, across it)
+    search_certified : the onset search's Gershgorin certificate holds
+    certificate : the reduced model's certificate against the full path (``None`` for
+        ``solver="full"``)
     thermal_buckling_factor : load factor on the thermal in-plane forces to buckling
         (``inf`` with stress-free expansion)
     flutter_found : False when no onset lies below ``flutter.lambda_max``
@@ -125,6 +133,9 @@ class MonitorReport:
     natural_frequencies_hz: NDArray = field(default_factory=lambda: np.full(N_REPORTED, np.nan))
     damping_ratios: NDArray | None = None
     coalescing_modes: tuple[int, int] | None = None
+    coalescing_half_waves: tuple[tuple[int, int], tuple[int, int]] | None = None
+    search_certified: bool = True
+    certificate: Certificate | None = None
     thermal_buckling_factor: float = math.inf
     flutter_found: bool = False
     extrapolated: bool = False
@@ -183,11 +194,19 @@ class FlutterMonitor:
         self.solver = solver
         self.model = PanelModel(config)
         self.reduced: ReducedModel | None = None
+        self.certificate: Certificate | None = None
         if solver == "reduced":
-            self.reduced = build_reduced_model(self.model)
+            extra = None if config.thermal.inplane_edges == "free" else self._prestress
+            self.reduced, self.certificate = build_certified_model(self.model, extra)
         self._s = np.arange(self.model.mesh.nx + 1) / self.model.mesh.nx
+        # Sine coefficients are linear in the mode: those of the basis name any mode online.
+        self._basis_sines = (
+            None if self.reduced is None else sine_coefficients(self.model, self.reduced.basis)
+        )
         self.precompute_time_s = time.perf_counter() - t0
         log.info("flutter monitor (%s) precomputed in %.3f s", solver, self.precompute_time_s)
+        if self.certificate is not None:
+            log.info("online engine %s", self.certificate.summary())
 
     @classmethod
     def from_config(
@@ -236,6 +255,7 @@ class FlutterMonitor:
         return _with_time(report, time.perf_counter() - t0)
 
     def _evaluate(self, c: FlightCondition, field: TemperatureField | None) -> MonitorReport:
+        """The pipeline: properties -> modal problem -> boundary -> frequencies -> report."""
         cfg = self.config
         model = self.model
         warnings: list[str] = []
@@ -243,10 +263,10 @@ class FlutterMonitor:
             warnings.append(
                 f"mach {c.mach:.3g} < {LOW_MACH_WARNING}: piston theory is outside its usual range"
             )
+        # 1. Properties at the nx + 1 column boundaries (Eq 12-13); zones share them.
         if field is None:
-            field_: TemperatureField = LinearField(float(c.t_leading_c), float(c.t_trailing_c))
-            # Properties at the nx + 1 column boundaries (Eq 13); zones share them.
             t_le, t_te = float(c.t_leading_c), float(c.t_trailing_c)
+            field_: TemperatureField = LinearField(t_le, t_te)
             props = model.material.properties(t_le + (t_te - t_le) * self._s)
             zone_q = _station_zones(reduced_stiffness(props))
         else:
@@ -258,6 +278,13 @@ class FlutterMonitor:
             warnings.append(
                 f"temperature outside the material table ({model.material.t_min_c:g} to "
                 f"{model.material.t_max_c:g} °C): properties extrapolated"
+            )
+        if self.certificate is not None and not self._in_envelope(field_):
+            env = self.certificate.envelope
+            warnings.append(
+                f"temperatures outside the certified envelope ({env.t_min_c:g} to "
+                f"{env.t_max_c:g} °C, gradient <= {env.gradient_max_c:g} °C): the online "
+                "error is not certified there"
             )
         beta = beta_of_mach(float(c.mach), cfg.aero.beta)
         lam_now = model.lambda_from_q(float(c.dynamic_pressure_pa), beta)
@@ -278,30 +305,49 @@ class FlutterMonitor:
                 lambda_now=lam_now,
                 thermal_buckling_factor=mu_buckle,
                 extrapolated=extrapolated,
+                certificate=self.certificate,
             )
 
+        # 2. The modal problem, reduced or full.
+        damped = cfg.damping.enabled and cfg.damping.aerodynamic
         if self.reduced is not None:
-            kappa, (kappa_f, phi), (k_w, phi_w) = self._reduced_basis(zone_q, field_)
-            a_hat = phi.T @ self.reduced.a_hat @ phi
-            a_w = phi_w.T @ self.reduced.a_hat @ phi_w
-            kappa_trust = float(kappa[cfg.reduced.flutter_modes - 1])
-            g_hat = g_w = None
-            if cfg.damping.enabled and cfg.damping.aerodynamic:
-                g_hat = self._reduced_g_hat(phi, float(c.mach))
-                g_w = self._reduced_g_hat(phi_w, float(c.mach))
+            extra = (
+                None
+                if cfg.thermal.inplane_edges == "free"
+                else self._prestress(field_, self.reduced.basis)
+            )
+            prob = self.reduced.online_problem(zone_q, extra)
+            kappa, kappa_f, kappa_trust = prob.kappa, prob.kappa_f, prob.kappa_max
+            a_hat = prob.phi_f.T @ self.reduced.a_hat @ prob.phi_f
+            k_w = prob.k_w
+            a_w = prob.phi_w.T @ self.reduced.a_hat @ prob.phi_w
+            g_hat = self._reduced_g_hat(prob.phi_f, float(c.mach)) if damped else None
+            g_w = self._reduced_g_hat(prob.phi_w, float(c.mach)) if damped else None
+            natural_f = prob.natural_f
+
+            def names(js: list[int]) -> NDArray:
+                coef = np.tensordot(prob.modes[:, js].T, self._basis_sines, axes=1)
+                return dominant_half_waves(coef)
+
         else:
             fa = flutter_analysis(model, field_)
-            kappa = fa.kappa
-            kappa_f, a_hat = fa.kappa_basis, fa.a_hat
+            kappa, kappa_f, a_hat = fa.kappa, fa.kappa_basis, fa.a_hat
             k_w, a_w = np.diag(kappa_f), a_hat
             kappa_trust = float(fa.kappa[-1])
             g_hat = g_w = None
-            if cfg.damping.enabled and cfg.damping.aerodynamic:
+            if damped:
                 g_hat = g_w = modal_aero_damping(
                     model, fa.modes, float(c.mach), cfg.aero.speed_of_sound_m_s, cfg.aero.beta
                 )
+            natural_f = None
+            shapes = fa.natural_shapes
+
+            def names(js: list[int]) -> NDArray:
+                return mode_half_waves(model, shapes[:, js])  # type: ignore[index]
+
         natural = model.omega_ref * np.sqrt(np.maximum(kappa[:N_REPORTED], 0.0)) / (2 * np.pi)
 
+        # 3. The boundary, and 4. the frequencies at the current condition.
         damping_ratios = None
         if cfg.damping.enabled:
             zeta = cfg.damping.structural_ratio
@@ -316,15 +362,22 @@ class FlutterMonitor:
             freqs = model.omega_ref * s.imag / (2 * np.pi)
             damping_ratios = -s.real / np.maximum(np.abs(s), 1e-300)
         else:
-            result = coalescence_boundary(
-                kappa_f,
-                a_hat,
-                cfg.flutter.lambda_max,
-                cfg.flutter.imag_tolerance,
-                kappa_max=kappa_trust,
-            )
+            if self.reduced is not None:
+                result = self.reduced.flutter(prob, cfg.flutter)
+            else:
+                result = fa.flutter
             mu = np.sort(np.linalg.eigvals(k_w + lam_now * a_w))[:N_REPORTED]
             freqs = model.omega_ref * np.sqrt(mu.astype(complex)).real / (2 * np.pi)
+        del natural_f
+        if not result.certified:
+            warnings.append(
+                "the flutter search could not certify that no earlier onset exists "
+                f"(after {result.evaluations} eigenproblems): lambda_cr is not vouched for"
+            )
+        waves = None
+        if result.found and result.modes is not None:
+            hw = names([j - 1 for j in result.modes])
+            waves = ((int(hw[0, 0]), int(hw[0, 1])), (int(hw[1, 0]), int(hw[1, 1])))
         return self._report(
             c,
             result,
@@ -336,22 +389,23 @@ class FlutterMonitor:
             mu_buckle,
             extrapolated,
             warnings,
+            waves,
         )
 
-    def _reduced_basis(
-        self, zone_q: NDArray, field_: TemperatureField
-    ) -> tuple[NDArray, tuple[NDArray, NDArray], tuple[NDArray, NDArray]]:
-        """Reduced natural kappa, flutter basis and frequency basis at the zone stiffnesses
-        (see :meth:`ReducedModel.online_bases`), with thermal prestress when configured."""
-        assert self.reduced is not None
-        extra = None
-        if self.config.thermal.inplane_edges != "free":
-            kg = self.model.geometric_stiffness(self.model.thermal_inplane_forces(field_))
-            v = self.reduced.basis
-            extra = (v.T @ (kg @ v)) / self.model.omega_ref**2
-        return self.reduced.online_bases(
-            zone_q, self.config.reduced.flutter_modes, N_REPORTED, extra
+    def _in_envelope(self, field_: TemperatureField) -> bool:
+        assert self.certificate is not None
+        env = self.certificate.envelope
+        if isinstance(field_, LinearField):
+            return env.contains(field_.t_leading_c, field_.t_trailing_c)
+        t = field_.column_edges(self.model.mesh.nx)
+        return env.contains(float(t.min()), float(t.max())) and env.contains(
+            float(t.max()), float(t.min())
         )
+
+    def _prestress(self, field_: TemperatureField, basis: NDArray) -> NDArray:
+        """Reduced geometric stiffness of the thermal in-plane forces, in kappa units."""
+        kg = self.model.geometric_stiffness(self.model.thermal_inplane_forces(field_))
+        return (basis.T @ (kg @ basis)) / self.model.omega_ref**2
 
     def _reduced_g_hat(self, phi: NDArray, mach: float) -> NDArray:
         assert self.reduced is not None
@@ -372,29 +426,26 @@ class FlutterMonitor:
         mu_buckle: float,
         extrapolated: bool,
         warnings: list[str],
+        half_waves: tuple[tuple[int, int], tuple[int, int]] | None = None,
     ) -> MonitorReport:
         q = float(c.dynamic_pressure_pa)
         reasons = list(warnings)
-        if result.found:
-            q_cr = self.model.q_from_lambda(result.lambda_cr, beta)
-        else:
-            q_cr = self.model.q_from_lambda(result.lambda_max, beta)
+        fm = flight_margins(self.model, result, q, beta)
+        if not result.found:
             reasons.append(
                 f"no flutter below lambda = {result.lambda_max:g}; q_cr and the margin are "
                 "lower bounds"
             )
         status = Status.WARN if warnings else Status.OK
-        if q >= Q_MIN_PA:
-            margin = q_cr / q - 1.0
-            eas = math.sqrt(q_cr / q) - 1.0
-        else:
-            margin = eas = math.nan
+        if not math.isfinite(fm.margin):
             status = Status.WARN
             reasons.append(f"dynamic pressure {q:.3g} Pa < {Q_MIN_PA:g} Pa: no flow, no margin")
-        if result.found and q >= q_cr:
+        if fm.flutter:
             status = Status.ERROR
-            reasons.insert(0, f"flutter: q = {q:.6g} Pa >= q_cr = {q_cr:.6g} Pa")
-        elif not result.found and q >= q_cr:
+            reasons.insert(
+                0, f"flutter: q = {q:.6g} Pa >= q_cr = {fm.critical_dynamic_pressure_pa:.6g} Pa"
+            )
+        elif fm.beyond_search:
             # The flight condition lies beyond the searched range: stability is unknown.
             status = Status.WARN
             reasons.insert(
@@ -406,9 +457,9 @@ class FlutterMonitor:
             status,
             tuple(reasons),
             c,
-            margin=float(margin),
-            eas_margin=float(eas),
-            critical_dynamic_pressure_pa=float(q_cr),
+            margin=float(fm.margin),
+            eas_margin=float(fm.eas_margin),
+            critical_dynamic_pressure_pa=float(fm.critical_dynamic_pressure_pa),
             lambda_now=float(lam_now),
             lambda_cr=float(result.lambda_cr),
             kappa_cr=float(result.kappa_cr),
@@ -416,6 +467,9 @@ class FlutterMonitor:
             natural_frequencies_hz=np.asarray(natural, dtype=float),
             damping_ratios=None if damping is None else np.asarray(damping, dtype=float),
             coalescing_modes=result.modes,
+            coalescing_half_waves=half_waves,
+            search_certified=bool(result.certified),
+            certificate=self.certificate,
             thermal_buckling_factor=float(mu_buckle),
             flutter_found=bool(result.found),
             extrapolated=extrapolated,

@@ -1,26 +1,40 @@
-"""Offline reduced basis for the online monitor (paper Eq 27-31, projected).
+"""Offline reduced model of the online engine, certified against the full path.
 
 The basis ``V`` (``n_free x r``, M-orthonormal) spans the lowest structural
-modes of the full model at training temperature fields that cover the
-configured envelope: uniform fields from ``t_min_c`` to ``t_max_c`` and
-linear leading-to-trailing gradients up to ``gradient_max_c``. A proper
-orthogonal decomposition (in the M inner product) of those snapshots keeps
-the directions that carry them.
+modes of the full model at training fields of the envelope
+(:class:`~flutter_monitor.envelope.Envelope`), with two Krylov blocks ``(K^-1
+A)^j Phi`` of the lowest modes that carry the aerodynamic coupling to all
+higher modes. A proper orthogonal decomposition (in the M inner product)
+keeps the directions that carry the snapshots.
 
-Every operator is projected once:
+Every operator is projected once (paper Eq 10-11, 16-19):
 
-* stiffness per temperature zone and material component, already divided by
+* stiffness per temperature zone and material component, divided by
   ``omega_ref^2`` so that it is in ``kappa`` units: ``(nx * 2 * 4, r * r)``;
 * piston-theory matrix in ``lambda`` units: ``rho t a V^T A V``;
 * aerodynamic damping ``V^T C_a V`` [m²].
 
 Online, the reduced stiffness is one matrix-vector product with the zone
-coefficients ``Q_p(T)``.
+coefficients ``Q_p(T)``; its lowest ``m = flutter_modes`` modes, enriched with
+``K^-1 A Phi_m``, form the flutter basis, and ``kappa_m`` is its trust window.
+
+**Certification** (:func:`build_certified_model`). The full path
+(:func:`~flutter_monitor.analysis.flutter_analysis`) is run at the envelope's
+validation fields (corners, centre and seeded random uniform and gradient fields).
+``m`` starts two modes above the highest natural mode that takes part in any of
+those onsets, and the basis grows until, on every validation field, the reduced
+onset is found exactly where the full one is, ``lambda_cr`` agrees within
+``reduced.lambda_rtol`` and the first six natural frequencies within
+``reduced.frequency_rtol``. The worst errors are the model's
+:class:`Certificate`. If ``reduced.max_size`` is reached first,
+:class:`CertificationError` says why.
 """
 
 from __future__ import annotations
 
 import logging
+import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,28 +42,100 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 from scipy.linalg.lapack import dsygvd as _dsygvd
 
-from .analysis import SingularPanelError, krylov_vectors, m_orthonormalize, natural_modes
-from .config import ReducedConfig
+from .analysis import (
+    FlutterAnalysis,
+    SingularPanelError,
+    effective_stiffness,
+    flutter_analysis,
+    krylov_vectors,
+    m_orthonormalize,
+    natural_modes,
+)
+from .config import ConfigError, FlutterConfig
+from .envelope import Envelope
+from .flutter import FlutterResult, coalescence_boundary
 from .model import PanelModel
-from .thermal import LinearField, TemperatureField, UniformField
+from .thermal import LinearField, TemperatureField
 
-__all__ = ["ReducedModel", "build_reduced_model", "training_fields"]
+__all__ = [
+    "Certificate",
+    "CertificationError",
+    "ReducedModel",
+    "build_certified_model",
+    "build_reduced_model",
+]
 
 log = logging.getLogger(__name__)
 
+#: Natural frequencies compared by the certification (and reported by the monitor).
+N_CERTIFIED_FREQUENCIES = 6
+#: With restrained in-plane edges the envelope stops at this share of the uniform
+#: buckling temperature rise (near buckling the lowest frequency tends to zero).
+BUCKLING_SHARE = 0.9
 
-def training_fields(cfg: ReducedConfig) -> list[TemperatureField]:
-    """Temperature fields whose modes form the snapshots."""
-    lo, hi, g = cfg.t_min_c, cfg.t_max_c, cfg.gradient_max_c
-    mid = 0.5 * (lo + hi)
-    fields: list[TemperatureField] = [UniformField(lo), UniformField(mid), UniformField(hi)]
-    if g > 0:
-        for centre in (lo + 0.25 * (hi - lo), hi - 0.25 * (hi - lo)):
-            fields += [
-                LinearField(centre + 0.5 * g, centre - 0.5 * g),
-                LinearField(centre - 0.5 * g, centre + 0.5 * g),
-            ]
-    return fields
+
+class CertificationError(ConfigError):
+    """The reduced model cannot meet its accuracy targets within ``reduced.max_size``
+    (a configuration error: the message names the parameter and what to change)."""
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """Worst agreement of the reduced path with the full path on the validation fields.
+
+    Attributes
+    ----------
+    lambda_rel_error : worst ``|lambda_cr,reduced / lambda_cr,full - 1|`` [-]
+    frequency_rel_error : worst relative error of the first six natural frequencies [-]
+    lambda_rtol, frequency_rtol : the targets met
+    fields : number of validation fields; ``onsets``: how many of them flutter
+    flutter_modes : ``m``, modes of the online flutter basis (size ``2 m``)
+    basis_size : ``r``, size of the reduced basis
+    envelope : the certified temperature envelope
+    worst_field : the validation field with the worst ``lambda_cr`` error
+    """
+
+    lambda_rel_error: float
+    frequency_rel_error: float
+    lambda_rtol: float
+    frequency_rtol: float
+    fields: int
+    onsets: int
+    flutter_modes: int
+    basis_size: int
+    envelope: Envelope
+    worst_field: str
+
+    def summary(self) -> str:
+        """One line for logs and diagnostics."""
+        return (
+            f"certified on {self.fields} fields in {self.envelope.t_min_c:g}..."
+            f"{self.envelope.t_max_c:g} °C (gradient <= {self.envelope.gradient_max_c:g} °C): "
+            f"lambda_cr within {self.lambda_rel_error:.2e} (target {self.lambda_rtol:g}), "
+            f"frequencies within {self.frequency_rel_error:.2e} (target "
+            f"{self.frequency_rtol:g}); basis {self.basis_size}, flutter modes "
+            f"{self.flutter_modes}"
+        )
+
+
+@dataclass(frozen=True)
+class OnlineProblem:
+    """The reduced modal problems at one temperature field.
+
+    ``kappa`` ``(r,)`` natural kappa; ``flutter``: Ritz kappa ``(2m,)``, vectors ``(r,
+    2m)`` and natural coordinates ``(m, 2m)`` of the flutter basis, trust window
+    ``kappa_max``; ``freq``: stiffness ``(2p, 2p)`` and vectors ``(r, 2p)`` of the
+    frequency basis (``p = max(m, 6)``); ``modes`` ``(r, r)`` natural modes.
+    """
+
+    kappa: NDArray
+    modes: NDArray
+    kappa_f: NDArray
+    phi_f: NDArray
+    natural_f: NDArray
+    kappa_max: float
+    k_w: NDArray
+    phi_w: NDArray
 
 
 @dataclass(frozen=True)
@@ -62,29 +148,32 @@ class ReducedModel:
     k_zone : ``(nx * 2 * 4, r * r)`` zone/component stiffness in kappa units per Pa
     a_hat : ``(r, r)`` piston-theory matrix in lambda units
     c_aero : ``(r, r)`` aerodynamic damping ``V^T C_a V`` [m²]
+    flutter_modes : ``m``, modes of the online flutter basis
     """
 
     basis: NDArray
     k_zone: NDArray
     a_hat: NDArray
     c_aero: NDArray
+    flutter_modes: int
 
     @property
     def size(self) -> int:
         return int(self.basis.shape[1])
 
-    def online_bases(
-        self, zone_q: NDArray, n_flutter: int, n_freq: int, extra: NDArray | None = None
-    ) -> tuple[NDArray, tuple[NDArray, NDArray], tuple[NDArray, NDArray]]:
-        """Online step: reduced natural kappa ``(r,)``, flutter basis and frequency basis.
+    def stiffness(self, zone_q: NDArray) -> NDArray:
+        """Reduced stiffness in kappa units for zone stiffnesses ``(4, nx, 2)`` [Pa]."""
+        coef = np.ascontiguousarray(np.transpose(zone_q, (1, 2, 0))).ravel()
+        r = self.size
+        return (coef @ self.k_zone).reshape(r, r)
+
+    def online_problem(self, zone_q: NDArray, extra: NDArray | None = None) -> OnlineProblem:
+        """Online step: reduced natural modes, flutter basis and frequency basis.
 
         Both bases are the lowest modes ``Phi_m`` of the reduced stiffness (plus
-        ``extra``, e.g. geometric stiffness, in kappa units) enriched with
-        ``K^-1 A Phi_m``: ``m = n_flutter`` for the flutter search, returned as
-        ``(Ritz kappa (2m,), vectors (r, 2m))`` (K-diagonal), and ``m = max(n_flutter,
-        n_freq)`` for the reported aeroelastic frequencies, returned as ``(K_w (2m, 2m),
-        vectors)``. Vectors are orthonormal (the reduced mass is the identity). The work
-        is done in the modal coordinates of the reduced stiffness, where ``K = diag(kappa)``.
+        ``extra``, e.g. geometric stiffness, in kappa units) enriched with ``K^-1 A
+        Phi_m``, by one generalised symmetric eigensolve each, in the modal coordinates
+        of the reduced stiffness (``K = diag(kappa)``, reduced mass the identity).
 
         Raises :class:`~flutter_monitor.analysis.SingularPanelError` if the reduced
         stiffness is not positive definite.
@@ -97,17 +186,34 @@ class ReducedModel:
             raise SingularPanelError(
                 f"reduced stiffness not positive definite (lowest kappa {kappa[0]:.3g})"
             )
-        p, nf = n_flutter, max(n_flutter, n_freq)
-        krylov = (modes.T @ (self.a_hat @ modes[:, :nf])) / kappa[:, None]
-        kappa_f, wf = _ritz_enriched(kappa, krylov[:, :p], p)
-        kappa_w, ww = _ritz_enriched(kappa, krylov, nf)
-        return kappa, (kappa_f, modes @ wf), (np.diag(kappa_w), modes @ ww)
+        m = self.flutter_modes
+        p = max(m, N_CERTIFIED_FREQUENCIES)
+        krylov = (modes.T @ (self.a_hat @ modes[:, :p])) / kappa[:, None]
+        kappa_f, wf = _ritz_enriched(kappa, krylov[:, :m], m)
+        kappa_w, ww = _ritz_enriched(kappa, krylov, p)
+        return OnlineProblem(
+            kappa,
+            modes,
+            kappa_f,
+            modes @ wf,
+            wf[:m],
+            float(kappa[m - 1]),
+            np.diag(kappa_w),
+            modes @ ww,
+        )
 
-    def stiffness(self, zone_q: NDArray) -> NDArray:
-        """Reduced stiffness in kappa units for zone stiffnesses ``(4, nx, 2)`` [Pa]."""
-        coef = np.ascontiguousarray(np.transpose(zone_q, (1, 2, 0))).ravel()
-        r = self.size
-        return (coef @ self.k_zone).reshape(r, r)
+    def flutter(self, prob: OnlineProblem, cfg: FlutterConfig) -> FlutterResult:
+        """Certified coalescence search (:func:`~flutter_monitor.flutter.coalescence_boundary`)
+        in the flutter basis of ``prob``."""
+        a_f = prob.phi_f.T @ self.a_hat @ prob.phi_f
+        return coalescence_boundary(
+            prob.kappa_f,
+            a_f,
+            cfg.lambda_max,
+            cfg.imag_tolerance,
+            kappa_max=prob.kappa_max,
+            natural=prob.natural_f,
+        )
 
 
 def _ritz_enriched(kappa: NDArray, krylov: NDArray, m: int) -> tuple[NDArray, NDArray]:
@@ -128,35 +234,192 @@ def _ritz_enriched(kappa: NDArray, krylov: NDArray, m: int) -> tuple[NDArray, ND
     return vals, w @ psi
 
 
-def build_reduced_model(model: PanelModel, cfg: ReducedConfig | None = None) -> ReducedModel:
+def build_reduced_model(
+    model: PanelModel,
+    envelope: Envelope | None = None,
+    flutter_modes: int = 4,
+    snapshot_modes: int = 12,
+    size: int = 24,
+) -> ReducedModel:
     """Snapshot, compress and project (offline).
 
-    Snapshots at each training field: the lowest ``snapshot_modes`` structural
-    modes and two Krylov blocks ``(K^-1 A)^j Phi`` of the lowest
-    ``flutter_modes`` of them, which carry the aerodynamic coupling to all
-    higher modes (see :func:`flutter_monitor.analysis.flutter_analysis`).
+    Snapshots at each training field of ``envelope`` (default: the panel's): the
+    lowest ``snapshot_modes`` structural modes and two Krylov blocks ``(K^-1 A)^j Phi``
+    of the lowest ``flutter_modes`` of them; ``size`` is the largest basis kept.
     """
-    cfg = model.config.reduced if cfg is None else cfg
+    env = model.config.envelope if envelope is None else envelope
     snaps = []
-    for field in training_fields(cfg):
-        k = model.stiffness(field)
-        _, modes = natural_modes(model, field, cfg.snapshot_modes, prestress=False)
+    prestressed = model.config.thermal.inplane_edges != "free"
+    for field in env.training_fields():
+        # Snapshots of the operator the monitor solves (with thermal prestress where the
+        # panel is not buckled), else of the plain stiffness.
+        try:
+            if not prestressed:
+                raise SingularPanelError("no prestress")
+            k = effective_stiffness(model, field)
+            _, modes = natural_modes(model, field, snapshot_modes, prestress=True)
+        except SingularPanelError:
+            k = model.stiffness(field)
+            _, modes = natural_modes(model, field, snapshot_modes, prestress=False)
         lu = spla.splu(k.tocsc())
-        snaps += krylov_vectors(lu, model.aero, modes[:, : cfg.flutter_modes], 2)
+        snaps += krylov_vectors(lu, model.aero, modes[:, :flutter_modes], 2)
         snaps.append(modes)
     s = np.hstack(snaps)
     v = m_orthonormalize(model.mass, s, drop=1e-12)
-    if v.shape[1] > cfg.max_size:
+    if v.shape[1] > size:
         # Keep the dominant POD directions of the (M-normalised) snapshots.
         norms = np.sqrt(np.einsum("ij,ij->j", s, model.mass @ s))
-        x = s / norms
-        coeff = v.T @ (model.mass @ x)
-        u, sv, _ = np.linalg.svd(coeff, full_matrices=False)
-        v = v @ u[:, : cfg.max_size]
+        coeff = v.T @ (model.mass @ (s / norms))
+        u, _, _ = np.linalg.svd(coeff, full_matrices=False)
+        v = v @ u[:, :size]
     r = v.shape[1]
+    if r < 2 * max(flutter_modes, N_CERTIFIED_FREQUENCIES) + 2:
+        raise CertificationError(
+            f"reduced basis of {r} vectors is too small for {flutter_modes} flutter modes"
+        )
     log.debug("reduced basis: %d snapshots -> %d vectors", s.shape[1], r)
     kz = model.projected_zone_stiffness(v) / model.omega_ref**2  # (nx, 2, 4, r, r)
     kz = 0.5 * (kz + np.swapaxes(kz, -1, -2))
     a_hat = model.rho_t * model.length_m * (v.T @ (model.aero @ v))
     c_aero = v.T @ (model.aero_damping @ v)
-    return ReducedModel(v, kz.reshape(-1, r * r), a_hat, c_aero)
+    return ReducedModel(v, kz.reshape(-1, r * r), a_hat, c_aero, int(flutter_modes))
+
+
+def _describe(field: TemperatureField) -> str:
+    if isinstance(field, LinearField):
+        return f"T_LE={field.t_leading_c:.6g} °C, T_TE={field.t_trailing_c:.6g} °C"
+    return repr(field)
+
+
+def _errors(
+    red: ReducedModel,
+    model: PanelModel,
+    refs: list[tuple[TemperatureField, FlutterAnalysis]],
+    extra: Callable[[TemperatureField], NDArray | None],
+) -> tuple[float, float, str, str]:
+    """Worst lambda and frequency errors, the worst field, and the first failure reason."""
+    cfg = model.config.flutter
+    lam_err, f_err, worst, why = 0.0, 0.0, "", ""
+    n = N_CERTIFIED_FREQUENCIES
+    for field, fa in refs:
+        prob = red.online_problem(model.zone_q(field), extra(field))
+        res = red.flutter(prob, cfg)
+        ref = fa.flutter
+        fe = float(np.max(np.abs(np.sqrt(prob.kappa[:n] / fa.kappa[:n]) - 1.0)))
+        f_err = max(f_err, fe)
+        if res.found != ref.found or not res.certified:
+            why = why or (
+                f"at {_describe(field)} the reduced path "
+                f"{'finds' if res.found else 'misses'} an onset "
+                f"({'found' if ref.found else 'none'} on the full path)"
+                + ("" if res.certified else "; its search is not certified")
+            )
+            lam_err = math.inf
+            worst = _describe(field)
+            continue
+        if ref.found:
+            e = abs(res.lambda_cr / ref.lambda_cr - 1.0)
+            if e > lam_err:
+                lam_err, worst = e, _describe(field)
+    return lam_err, f_err, worst, why
+
+
+def _unbuckled_envelope(model: PanelModel, env: Envelope) -> Envelope:
+    """With restrained in-plane edges, cap the envelope below the uniform buckling
+    temperature (the prestress is linear in the temperature rise, so one buckling
+    factor at a unit rise gives it)."""
+    if model.config.thermal.inplane_edges == "free":
+        return env
+    from .analysis import thermal_buckling_factor
+    from .thermal import UniformField
+
+    t_ref = model.config.stress_free_temperature_c
+    mu = thermal_buckling_factor(model, UniformField(t_ref + 1.0))
+    if not math.isfinite(mu):
+        return env
+    t_buckle = t_ref + mu
+    t_max = min(env.t_max_c, t_ref + BUCKLING_SHARE * (t_buckle - t_ref))
+    if t_max <= env.t_min_c:
+        return env
+    log.info("envelope capped at %.4g °C, below the uniform buckling temperature", t_max)
+    return Envelope(env.t_min_c, t_max, min(env.gradient_max_c, t_max - env.t_min_c))
+
+
+def build_certified_model(
+    model: PanelModel,
+    extra: Callable[[TemperatureField, NDArray], NDArray | None] | None = None,
+) -> tuple[ReducedModel, Certificate]:
+    """Build the online reduced model and certify it on the envelope (module docstring).
+
+    ``extra(field, basis)`` gives an optional extra reduced stiffness in kappa units on
+    ``basis`` (the geometric stiffness of thermal prestress), as the monitor adds it.
+
+    Raises :class:`CertificationError` when the targets cannot be met within
+    ``reduced.max_size``.
+    """
+    cfg = model.config.reduced
+    env = _unbuckled_envelope(model, model.config.envelope)
+    fields = env.validation_fields(cfg.validation_fields)
+    refs = []
+    for f in fields:
+        try:
+            refs.append((f, flutter_analysis(model, f)))
+        except SingularPanelError:
+            continue  # thermally buckled there: the monitor reports ERROR, no margin
+    if not refs:
+        raise CertificationError(
+            f"reduced.t_min_c: {env.t_min_c!r}: every validation field of the envelope "
+            f"{env.t_min_c:g}..{env.t_max_c:g} °C is thermally buckled; allowed: an envelope "
+            "below the buckling temperature"
+        )
+    onsets = [fa.flutter for _, fa in refs if fa.flutter.found]
+    involved = max((max(r.modes or (2,)) for r in onsets), default=2)
+    m = cfg.flutter_modes if cfg.flutter_modes > 0 else max(4, involved + 2)
+    snapshot_modes = max(cfg.snapshot_modes, m + 6)
+    size = 3 * m + 12
+    last = ""
+    while True:
+        if size > cfg.max_size:
+            raise CertificationError(
+                f"reduced.max_size: {cfg.max_size!r} is too small to certify the online "
+                f"engine against the full path ({last}); allowed: a larger reduced.max_size "
+                "(at most 240), a narrower envelope (reduced.t_min_c, t_max_c, "
+                "gradient_max_c), or solver='full'"
+            )
+        red = build_reduced_model(model, env, m, snapshot_modes, size)
+
+        def extra_r(field: TemperatureField, red: ReducedModel = red) -> NDArray | None:
+            return None if extra is None else extra(field, red.basis)
+
+        lam_err, f_err, worst, why = _errors(red, model, refs, extra_r)
+        ok = lam_err <= cfg.lambda_rtol and f_err <= cfg.frequency_rtol
+        log.info(
+            "reduced model r=%d, m=%d: lambda_cr error %.3g, frequency error %.3g%s",
+            red.size,
+            m,
+            lam_err,
+            f_err,
+            "" if ok else f" ({why or 'above target'})",
+        )
+        if ok:
+            cert = Certificate(
+                lam_err,
+                f_err,
+                cfg.lambda_rtol,
+                cfg.frequency_rtol,
+                len(refs),
+                len(onsets),
+                m,
+                red.size,
+                env,
+                worst,
+            )
+            return red, cert
+        last = why or (
+            f"worst lambda_cr error {lam_err:.3g} (target {cfg.lambda_rtol:g}) at {worst}, "
+            f"frequency error {f_err:.3g} (target {cfg.frequency_rtol:g})"
+        )
+        if cfg.flutter_modes == 0 and (lam_err > cfg.lambda_rtol or why):
+            m += 2
+        snapshot_modes = max(snapshot_modes + 4, m + 6)
+        size = max(size + 12, 3 * m + 12)

@@ -99,7 +99,9 @@ def report_values(report: Any) -> dict[str, Any]:
     """
     c = report.condition
     modes = report.coalescing_modes
-    return {
+    waves = getattr(report, "coalescing_half_waves", None)
+    cert = getattr(report, "certificate", None)
+    out = {
         "mach": c.mach,
         "dynamic_pressure_pa": c.dynamic_pressure_pa,
         "leading_edge_temperature_c": c.t_leading_c,
@@ -112,10 +114,24 @@ def report_values(report: Any) -> dict[str, Any]:
         "eas_margin": report.eas_margin,
         "flutter_found": report.flutter_found,
         "coalescing_modes": "none" if modes is None else f"{modes[0]}-{modes[1]}",
+        "coalescing_half_waves": (
+            "none" if waves is None else " ".join(f"({m},{n})" for m, n in waves)
+        ),
+        "search_certified": getattr(report, "search_certified", True),
         "thermal_buckling_factor": report.thermal_buckling_factor,
         "extrapolated": report.extrapolated,
         "compute_time_s": report.compute_time_s,
     }
+    if cert is not None:
+        out.update(
+            {
+                "certified_lambda_rel_error": cert.lambda_rel_error,
+                "certified_frequency_rel_error": cert.frequency_rel_error,
+                "certified_envelope_c": (cert.envelope.t_min_c, cert.envelope.t_max_c),
+                "certified_gradient_max_c": cert.envelope.gradient_max_c,
+            }
+        )
+    return out
 
 
 def diagnostic_status(
