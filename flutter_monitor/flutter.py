@@ -175,6 +175,7 @@ class _Sample:
     g: NDArray
     h_e: float
     reach: float
+    limiting: int = -1
 
     def discs(self, h: float) -> tuple[NDArray, NDArray]:
         """Centres and radii of the discs at ``lambda = lam + h``."""
@@ -261,8 +262,101 @@ def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) 
     )
     np.fill_diagonal(h3m, np.inf)
     h3 = np.where(mu.imag == 0.0, h3m.min(axis=1), -np.inf)
-    reach = min(h_e, float(np.maximum(np.maximum(h1, h2), h3).min()))
-    return _Sample(lam, mu, x, b, mu, nu, a_near, g, h_e, reach)
+    safe = np.maximum(np.maximum(h1, h2), h3)
+    worst = int(np.argmin(safe))
+    reach = min(h_e, float(safe[worst]))
+    return _Sample(lam, mu, x, b, mu, nu, a_near, g, h_e, reach, worst)
+
+
+#: A sample whose reach is below this share of the stride is retried with the
+#: limiting pair kept as a 2x2 Schur block (:func:`_pair_reach`).
+_COLLAPSE = 1e-3
+#: Diagonal scalings of the pair block tried by :func:`_pair_reach`.
+_PAIR_SCALES = np.logspace(-4.0, 4.0, 17)
+
+
+def _pair_reach(
+    diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float, pair: NDArray
+) -> float:
+    """Reach at ``lam`` with the pair ``pair`` (two eigenvalues near an exceptional point)
+    kept as a 2x2 block of a real Schur form instead of being diagonalised.
+
+    Near an exceptional point the pair's eigenvectors are nearly parallel, so the discs of
+    :func:`_expand` shrink to nothing on both sides of it and the scan could not step
+    across a coalescence that stays below significance. The pair's invariant subspace is
+    well conditioned there: in ``W = Z [[I, Y], [0, I]] diag(I, X_2)`` (``Z`` orthogonal
+    Schur vectors with the pair first, ``Y`` from a Sylvester equation, ``X_2`` the
+    eigenvectors of the rest) ``W^-1 H W`` is block diagonal, and Gershgorin discs of
+    ``S^-1 W^-1 H(lam + h) W S`` with a diagonal scaling ``S = diag(1, s, 1, ...)`` of
+    the pair block (first order in ``h``, every entry bounded) must again be beyond the
+    window, unable to hold a significant eigenvalue, or real-centred and isolated.
+    Returns the largest such ``|h|`` found on a doubling grid (``0`` if none).
+    """
+    from scipy.linalg import schur, solve_sylvester
+
+    h = diag + lam * a_hat
+    n = h.shape[0]
+    mu_all = np.linalg.eigvals(h)
+    centre = complex(np.mean(mu_all[pair]))
+    dist = np.sort(np.abs(mu_all - centre))
+    if n < 3 or dist[2] <= dist[1] * (1.0 + 1e-6):
+        return 0.0
+    thr = 0.5 * (dist[1] + dist[2])
+    try:
+        t, z, sdim = schur(
+            h, output="real", sort=lambda re, im: abs(complex(re, im) - centre) < thr
+        )
+        if sdim != 2:
+            return 0.0
+        y = solve_sylvester(t[:2, :2], -t[2:, 2:], -t[:2, 2:])
+        mu2, x2 = np.linalg.eig(t[2:, 2:])
+        w = np.zeros((n, n), dtype=complex)
+        w[:2, :2] = np.eye(2)
+        w[:2, 2:] = y @ x2
+        w[2:, 2:] = x2
+        w = z @ w
+        wi = np.linalg.inv(w)
+    except (np.linalg.LinAlgError, ValueError):
+        return 0.0
+    if not (np.all(np.isfinite(w)) and np.all(np.isfinite(wi))):
+        return 0.0
+    m0 = wi @ h @ w
+    b = wi @ a_hat @ w
+    c = m0.diagonal()
+    bd = np.abs(b.diagonal())
+    am0 = np.abs(m0)
+    ab = np.abs(b)
+    np.fill_diagonal(am0, 0.0)
+    np.fill_diagonal(ab, 0.0)
+    k2 = 1.0 + 2.0 * tol
+    real = np.abs(c.imag) <= 1e-12 * np.abs(c)
+    best = 0.0
+    h_try = max(1e-12 * max(abs(lam), 1.0), 1e-9 * abs(c[:2]).max() / max(bd.max(), 1e-300))
+    for _ in range(60):
+        ok = False
+        for sc in _PAIR_SCALES:
+            d = np.ones(n)
+            d[1] = sc
+            ratio = d[None, :] / d[:, None]
+            rad = (am0 * ratio).sum(axis=1) + h_try * (ab * ratio).sum(axis=1)
+            out = c.real - h_try * bd - rad > kmax
+            weak = k2 * (rad + h_try * bd) <= tol * np.abs(c) - (1.0 + tol) * np.abs(c.imag)
+            sep = (
+                np.abs(c[:, None] - c[None, :])
+                - h_try * np.abs(b.diagonal()[:, None] - b.diagonal()[None, :])
+                - rad[:, None]
+                - rad[None, :]
+            )
+            np.fill_diagonal(sep, np.inf)
+            iso = real & np.all(sep > 0.0, axis=1)
+            if np.all(out | weak | iso):
+                ok = True
+                break
+        if not ok:
+            break
+        best = h_try
+        h_try *= 2.0
+    return best
 
 
 def _reach(s: _Sample, tol: float, kmax: float, exempt: NDArray | None = None) -> float:
@@ -479,7 +573,9 @@ def coalescence_boundary(
             # Divide the gap below the significant sample into equal parts.
             lams = [cert + gap * (j + 1) / (_SIG_BATCH + 1) for j in range(_SIG_BATCH)]
         elif islands:
-            lams = [cert + min(step, 0.5 * gap)]
+            # Fill the gap below the first island; where the reach has collapsed (a pair
+            # nearing significance) bisect it instead, which probes across.
+            lams = [cert + (0.5 * gap if step < _COLLAPSE * 10.0 * gap else min(step, 0.5 * gap))]
         else:
             lams = sorted({min(cert + step * (1.0 + 1.6 * j), lam_max) for j in range(_BATCH)})
         if lams[0] <= cert * (1.0 + 1e-15):
@@ -498,6 +594,15 @@ def coalescence_boundary(
                 islands = [iv for iv in islands if iv[0] < lam]
                 break
             r = max(s.reach, 0.0)
+            if r < _COLLAPSE * step and s.limiting >= 0:
+                # The discs collapse (a pair near an exceptional point): keep the pair
+                # as a Schur block.
+                i = s.limiting
+                gaps = np.abs(s.mu - s.mu[i])
+                gaps[i] = np.inf
+                pair_idx = np.array([i, int(np.argmin(gaps))])
+                srch.evaluations += 1
+                r = max(r, _pair_reach(srch.diag, srch.a_hat, lam, tol, kmax, pair_idx))
             if lam - r <= cert:
                 cert = max(cert, lam + r)
                 while islands and islands[0][0] <= cert:
