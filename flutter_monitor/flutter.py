@@ -37,14 +37,28 @@ real-centred disc disjoint from all others (it then holds exactly one
 eigenvalue, which is real, since the disc is its own mirror image). Two
 samples whose reaches overlap therefore certify that no significant eigenvalue
 exists anywhere between them: a complex bubble cannot fall between samples,
-however narrow. The search places samples at the frontier of the certified
-range, with steps set by the reach, until a sample holds a significant
-eigenvalue; it then bisects the gap until a certificate at that sample with
-the pair's two discs exempt (their union disjoint from all other discs, so it
-holds exactly the pair, and every other disc safe) meets the certified range:
-the first significant eigenvalue is then the pair's. The pair's coalescence is
-located by safeguarded quadratic interpolation of its discriminant to ``1e-10``
-relative, the pair being identified in those discs.
+however narrow. Samples are placed at the frontier of the certified range with
+strides set by the reach; where the reach collapses the uncertified gap is
+bisected, which probes across a pair about to become significant.
+
+Two situations defeat plain discs, and are handled so:
+
+* *A pair at an exceptional point that stays below significance* (a weak
+  coalescence): its eigenvectors are parallel there, so the discs shrink to
+  nothing on both sides. The pair is then kept as a 2x2 block of a real Schur
+  form (its invariant subspace is well conditioned), and the discs of a
+  diagonally scaled block-diagonal form certify the range (:func:`_pair_reach`).
+* *The first significant sample*: the gap below it is bisected until a sample's
+  discs with the pair's two discs exempt (their union disjoint from all others,
+  so it holds exactly the pair, and every other disc safe) meet the certified
+  range. On the exempt range only that pair can be significant; where that range
+  is not covered by the pair's own discs, the pair's first significant point is
+  located on a scan of :data:`_PAIR_SCAN` points refined by bisection (the one
+  step that relies on sampling: of a single pair, not of the spectrum).
+
+The pair's coalescence is then located by safeguarded quadratic interpolation
+of its discriminant to ``1e-10`` relative, walking back along the pair while it
+is complex.
 
 When the certificate cannot be completed within ``max_evaluations`` (for
 instance when an exceptional point is hit exactly at every trial point), the
@@ -550,6 +564,8 @@ def coalescence_boundary(
     step = max(r0, 1e-9 * lam_max)
     islands: list[tuple[float, float]] = []  # certified intervals beyond ``cert``
     sig: tuple[_Sample, NDArray, float] | None = None  # (sample, pair, exempt reach)
+    anchor = math.inf  # below a significant sample: only its pair can be significant above
+    track: list[tuple[float, NDArray]] = []  # the pair's eigenvalues at samples
     while True:
         if srch.evaluations >= srch.limit:
             return (
@@ -562,6 +578,10 @@ def coalescence_boundary(
             if s_p.lam - r_p <= cert:
                 return _finish(srch, sig, cert, lam_max, natural, certified=True)
             upper = s_p.lam - r_p
+            if anchor <= cert:
+                # Only the pair can be significant on (cert, s_p.lam]: settle it there.
+                return _finish(srch, sig, cert, lam_max, natural, certified=True, track=track)
+            upper = min(upper, anchor)
         elif cert >= lam_max:
             return not_found(True)
         else:
@@ -591,9 +611,22 @@ def coalescence_boundary(
             if pair is not None:
                 r_p = _reach(s, tol, kmax, pair) if pair.size == 2 else 0.0
                 sig = (s, pair, max(r_p, 0.0))
+                anchor = s.lam - max(r_p, 0.0)
+                track = [(s.lam, s.mu[pair])] if pair.size == 2 else []
                 islands = [iv for iv in islands if iv[0] < lam]
                 break
             r = max(s.reach, 0.0)
+            if sig is not None and track:
+                # Below a significant sample: discs that exempt the pair (tracked by
+                # continuity) extend the range where only the pair can be significant.
+                near = _nearest(track, lam)
+                idx = np.sort(np.argsort(np.min(np.abs(s.mu[:, None] - near[None, :]), axis=1))[:2])
+                r_e = _reach(s, tol, kmax, idx)
+                if lam + r_e >= anchor and r_e > r:
+                    anchor = min(anchor, lam - r_e)
+                    track.append((lam, s.mu[idx]))
+                    if anchor <= cert:
+                        continue
             if r < _COLLAPSE * step and s.limiting >= 0:
                 # The discs collapse (a pair near an exceptional point): keep the pair
                 # as a Schur block.
@@ -616,6 +649,15 @@ def coalescence_boundary(
                 step = max(r, 0.5 * step)
 
 
+def _nearest(track: list[tuple[float, NDArray]], lam: float) -> NDArray:
+    """The tracked pair's eigenvalues at the tracked sample nearest to ``lam``."""
+    return min(track, key=lambda t: abs(t[0] - lam))[1]
+
+
+#: Points of the one-dimensional scan of the pair's own significance (see _finish).
+_PAIR_SCAN = 8
+
+
 def _finish(
     srch: _Search,
     sig: tuple[_Sample, NDArray, float],
@@ -623,9 +665,56 @@ def _finish(
     lam_max: float,
     natural: NDArray,
     certified: bool,
+    track: list[tuple[float, NDArray]] | None = None,
 ) -> FlutterResult:
-    """Locate where the pair of the first significant sample last turned complex."""
+    """Locate where the pair of the first significant sample last turned complex.
+
+    With ``track`` the pair alone may be significant on ``(cert, sig]``: its first
+    significant point there is found on a scan of ``_PAIR_SCAN`` points refined by
+    bisection (the pair is followed by continuity), and becomes the new significant
+    sample.
+    """
     ref, pair, r_p = sig
+    if track and ref.lam - r_p > cert:
+        track = sorted(track, key=lambda t: t[0])
+
+        def pair_at(lam: float) -> NDArray:
+            mu = _eig(srch.diag + lam * srch.a_hat, False)[0]
+            near = _nearest(track, lam)
+            idx = np.argsort(np.min(np.abs(mu[:, None] - near[None, :]), axis=1))[:2]
+            return mu[idx]
+
+        def significant(mu: NDArray) -> bool:
+            return bool(np.any((np.abs(mu.imag) > srch.tol * np.abs(mu)) & (mu.real <= srch.kmax)))
+
+        grid = cert + (ref.lam - cert) * np.arange(1, _PAIR_SCAN + 1) / _PAIR_SCAN
+        lo, hi = cert, ref.lam
+        for lam in grid:
+            srch.evaluations += 1
+            mu = pair_at(float(lam))
+            track.append((float(lam), mu))
+            track.sort(key=lambda t: t[0])
+            if significant(mu):
+                hi = float(lam)
+                break
+            lo = float(lam)
+        for _ in range(50):
+            if hi - lo <= 1e-7 * hi:
+                break
+            mid = 0.5 * (lo + hi)
+            srch.evaluations += 1
+            mu = pair_at(mid)
+            track.append((mid, mu))
+            track.sort(key=lambda t: t[0])
+            if significant(mu):
+                hi = mid
+            else:
+                lo = mid
+        s_new = srch.sample(hi)
+        if s_new is not None:
+            near = _nearest(track, hi)
+            idx = np.sort(np.argsort(np.min(np.abs(s_new.mu[:, None] - near[None, :]), axis=1))[:2])
+            ref, pair, r_p = s_new, idx, max(_reach(s_new, srch.tol, srch.kmax, idx), 0.0)
     lam_sig = ref.lam
     if pair.size != 2:
         # Several pairs at once (the bracket could not separate them): report the lowest.

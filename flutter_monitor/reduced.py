@@ -234,25 +234,16 @@ def _ritz_enriched(kappa: NDArray, krylov: NDArray, m: int) -> tuple[NDArray, ND
     return vals, w @ psi
 
 
-def build_reduced_model(
-    model: PanelModel,
-    envelope: Envelope | None = None,
-    flutter_modes: int = 4,
-    snapshot_modes: int = 12,
-    size: int = 24,
-) -> ReducedModel:
-    """Snapshot, compress and project (offline).
-
-    Snapshots at each training field of ``envelope`` (default: the panel's): the
-    lowest ``snapshot_modes`` structural modes and two Krylov blocks ``(K^-1 A)^j Phi``
-    of the lowest ``flutter_modes`` of them; ``size`` is the largest basis kept.
-    """
-    env = model.config.envelope if envelope is None else envelope
+def snapshots(
+    model: PanelModel, envelope: Envelope, snapshot_modes: int, krylov_modes: int
+) -> NDArray:
+    """Snapshots at each training field of ``envelope``: the lowest ``snapshot_modes``
+    structural modes (with thermal prestress where the panel is restrained and not
+    buckled) and two Krylov blocks ``(K^-1 A)^j Phi`` of the lowest ``krylov_modes``,
+    ``(n_free, n_snapshots)``."""
     snaps = []
     prestressed = model.config.thermal.inplane_edges != "free"
-    for field in env.training_fields():
-        # Snapshots of the operator the monitor solves (with thermal prestress where the
-        # panel is not buckled), else of the plain stiffness.
+    for field in envelope.training_fields():
         try:
             if not prestressed:
                 raise SingularPanelError("no prestress")
@@ -262,27 +253,55 @@ def build_reduced_model(
             k = model.stiffness(field)
             _, modes = natural_modes(model, field, snapshot_modes, prestress=False)
         lu = spla.splu(k.tocsc())
-        snaps += krylov_vectors(lu, model.aero, modes[:, :flutter_modes], 2)
+        snaps += krylov_vectors(lu, model.aero, modes[:, :krylov_modes], 2)
         snaps.append(modes)
-    s = np.hstack(snaps)
-    v = m_orthonormalize(model.mass, s, drop=1e-12)
-    if v.shape[1] > size:
-        # Keep the dominant POD directions of the (M-normalised) snapshots.
+    return np.hstack(snaps)
+
+
+class _Pod:
+    """M-orthonormal POD of snapshots ``(n_free, n_s)``: :meth:`basis` of any size."""
+
+    def __init__(self, model: PanelModel, s: NDArray) -> None:
+        self.v = m_orthonormalize(model.mass, s, drop=1e-12)
         norms = np.sqrt(np.einsum("ij,ij->j", s, model.mass @ s))
-        coeff = v.T @ (model.mass @ (s / norms))
-        u, _, _ = np.linalg.svd(coeff, full_matrices=False)
-        v = v @ u[:, :size]
+        coeff = self.v.T @ (model.mass @ (s / norms))
+        self.u, _, _ = np.linalg.svd(coeff, full_matrices=False)
+
+    def basis(self, size: int) -> NDArray:
+        """The ``size`` dominant directions, ``(n_free, min(size, rank))``."""
+        if self.v.shape[1] <= size:
+            return self.v
+        return self.v @ self.u[:, :size]
+
+
+def project(model: PanelModel, v: NDArray, flutter_modes: int) -> ReducedModel:
+    """Project every operator of ``model`` on the M-orthonormal basis ``v`` (offline)."""
     r = v.shape[1]
     if r < 2 * max(flutter_modes, N_CERTIFIED_FREQUENCIES) + 2:
         raise CertificationError(
-            f"reduced basis of {r} vectors is too small for {flutter_modes} flutter modes"
+            f"reduced.max_size: a basis of {r} vectors is too small for {flutter_modes} "
+            "flutter modes; allowed: at least "
+            f"{2 * max(flutter_modes, N_CERTIFIED_FREQUENCIES) + 2}"
         )
-    log.debug("reduced basis: %d snapshots -> %d vectors", s.shape[1], r)
     kz = model.projected_zone_stiffness(v) / model.omega_ref**2  # (nx, 2, 4, r, r)
     kz = 0.5 * (kz + np.swapaxes(kz, -1, -2))
     a_hat = model.rho_t * model.length_m * (v.T @ (model.aero @ v))
     c_aero = v.T @ (model.aero_damping @ v)
     return ReducedModel(v, kz.reshape(-1, r * r), a_hat, c_aero, int(flutter_modes))
+
+
+def build_reduced_model(
+    model: PanelModel,
+    envelope: Envelope | None = None,
+    flutter_modes: int = 4,
+    snapshot_modes: int = 12,
+    size: int = 24,
+) -> ReducedModel:
+    """Snapshot (:func:`snapshots`), compress (POD, at most ``size`` vectors) and project
+    (:func:`project`), offline, on ``envelope`` (default: the panel's)."""
+    env = model.config.envelope if envelope is None else envelope
+    s = snapshots(model, env, snapshot_modes, flutter_modes)
+    return project(model, _Pod(model, s).basis(size), flutter_modes)
 
 
 def _describe(field: TemperatureField) -> str:
@@ -307,13 +326,14 @@ def _errors(
         ref = fa.flutter
         fe = float(np.max(np.abs(np.sqrt(prob.kappa[:n] / fa.kappa[:n]) - 1.0)))
         f_err = max(f_err, fe)
-        if res.found != ref.found or not res.certified:
-            why = why or (
-                f"at {_describe(field)} the reduced path "
-                f"{'finds' if res.found else 'misses'} an onset "
-                f"({'found' if ref.found else 'none'} on the full path)"
-                + ("" if res.certified else "; its search is not certified")
-            )
+        if not res.certified or res.found != ref.found:
+            if not res.certified:
+                text = "the reduced search cannot certify its onset"
+            elif res.found:
+                text = "the reduced path finds an onset that the full path does not"
+            else:
+                text = "the reduced path misses the full path's onset"
+            why = why or f"at {_describe(field)} {text}"
             lam_err = math.inf
             worst = _describe(field)
             continue
@@ -372,12 +392,20 @@ def build_certified_model(
             f"{env.t_min_c:g}..{env.t_max_c:g} °C is thermally buckled; allowed: an envelope "
             "below the buckling temperature"
         )
+    for f, fa in refs:
+        if not fa.flutter.certified:
+            raise CertificationError(
+                f"flutter.lambda_max: {model.config.flutter.lambda_max!r}: the full path's "
+                f"search cannot certify its result at {_describe(f)}; allowed: a smaller "
+                "flutter.lambda_max or a narrower envelope (reduced.t_min_c, t_max_c)"
+            )
     onsets = [fa.flutter for _, fa in refs if fa.flutter.found]
     involved = max((max(r.modes or (2,)) for r in onsets), default=2)
-    m = cfg.flutter_modes if cfg.flutter_modes > 0 else max(4, involved + 2)
-    snapshot_modes = max(cfg.snapshot_modes, m + 6)
+    m = cfg.flutter_modes if cfg.flutter_modes > 0 else max(4, involved + 1)
     size = 3 * m + 12
     last = ""
+    pod: _Pod | None = None
+    krylov_modes = 0
     while True:
         if size > cfg.max_size:
             raise CertificationError(
@@ -386,7 +414,11 @@ def build_certified_model(
                 "(at most 240), a narrower envelope (reduced.t_min_c, t_max_c, "
                 "gradient_max_c), or solver='full'"
             )
-        red = build_reduced_model(model, env, m, snapshot_modes, size)
+        if pod is None or m > krylov_modes:
+            krylov_modes = m + 4
+            s = snapshots(model, env, max(cfg.snapshot_modes, m + 8), krylov_modes)
+            pod = _Pod(model, s)
+        red = project(model, pod.basis(size), m)
 
         def extra_r(field: TemperatureField, red: ReducedModel = red) -> NDArray | None:
             return None if extra is None else extra(field, red.basis)
@@ -421,5 +453,4 @@ def build_certified_model(
         )
         if cfg.flutter_modes == 0 and (lam_err > cfg.lambda_rtol or why):
             m += 2
-        snapshot_modes = max(snapshot_modes + 4, m + 6)
         size = max(size + 12, 3 * m + 12)
