@@ -7,7 +7,8 @@ basis is trained on it and certified against the full-order path on it
 
 Defaults come from the material table: the table's range widened by its span on each
 side, but never beyond the temperature at which a linearly extrapolated modulus falls
-to :data:`EXTRAPOLATION_FLOOR` of its value at the end of the table. An explicit
+to :data:`EXTRAPOLATION_FLOOR` of its value at the end of the table, nor below
+:data:`COLDEST_DEFAULT_C`. An explicit
 ``reduced.t_min_c`` or ``reduced.t_max_c`` that extrapolates a modulus to zero or below
 is refused (:func:`modulus_limits` gives the limits).
 """
@@ -22,11 +23,20 @@ import numpy as np
 from .materials import PlyMaterial
 from .thermal import LinearField, TemperatureField, UniformField
 
-__all__ = ["EXTRAPOLATION_FLOOR", "Envelope", "default_limits", "modulus_limits"]
+__all__ = [
+    "COLDEST_DEFAULT_C",
+    "EXTRAPOLATION_FLOOR",
+    "Envelope",
+    "default_limits",
+    "modulus_limits",
+]
 
 #: A default envelope stops where an extrapolated modulus falls to this share of its
 #: value at the end of the table.
 EXTRAPOLATION_FLOOR = 0.5
+#: A default envelope never reaches below this temperature [°C] (cryogenic tables are
+#: given explicitly).
+COLDEST_DEFAULT_C = -200.0
 
 _MODULI = ("e1_pa", "e2_pa", "g12_pa")
 
@@ -63,7 +73,7 @@ def default_limits(material: PlyMaterial) -> tuple[float, float]:
     t0, t1 = material.t_min_c, material.t_max_c
     span = t1 - t0
     lo, hi, _, _ = _crossing(material, EXTRAPOLATION_FLOOR)
-    return max(t0 - span, lo, -273.15), min(t1 + span, hi)
+    return max(t0 - span, lo, min(COLDEST_DEFAULT_C, t0)), min(t1 + span, hi)
 
 
 @dataclass(frozen=True)

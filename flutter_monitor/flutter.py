@@ -265,10 +265,8 @@ def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) 
     # (1) beyond the window, (2) too close to the real axis to be significant, or
     # (3) a real-centred disc disjoint from every other disc.
     h1 = _quad_reach(g, abd + a_near, mu.real - kmax - nu)
-    k2 = 1.0 + 2.0 * tol
-    h2 = _quad_reach(
-        k2 * g, k2 * (a_near + abd), tol * am - (1.0 + tol) * np.abs(mu.imag) - k2 * nu
-    )
+    k2 = 1.0 + tol
+    h2 = _quad_reach(k2 * g, k2 * (a_near + abd), tol * am - np.abs(mu.imag) - k2 * nu)
     h3m = _quad_reach(
         g[:, None] + g[None, :],
         np.abs(bd[:, None] - bd[None, :]) + a_near[:, None] + a_near[None, :],
@@ -342,7 +340,7 @@ def _pair_reach(
     ab = np.abs(b)
     np.fill_diagonal(am0, 0.0)
     np.fill_diagonal(ab, 0.0)
-    k2 = 1.0 + 2.0 * tol
+    k2 = 1.0 + tol
     real = np.abs(c.imag) <= 1e-12 * np.abs(c)
     best = 0.0
     h_try = max(1e-12 * max(abs(lam), 1.0), 1e-9 * abs(c[:2]).max() / max(bd.max(), 1e-300))
@@ -354,7 +352,7 @@ def _pair_reach(
             ratio = d[None, :] / d[:, None]
             rad = (am0 * ratio).sum(axis=1) + h_try * (ab * ratio).sum(axis=1)
             out = c.real - h_try * bd - rad > kmax
-            weak = k2 * (rad + h_try * bd) <= tol * np.abs(c) - (1.0 + tol) * np.abs(c.imag)
+            weak = k2 * (rad + h_try * bd) <= tol * np.abs(c) - np.abs(c.imag)
             sep = (
                 np.abs(c[:, None] - c[None, :])
                 - h_try * np.abs(b.diagonal()[:, None] - b.diagonal()[None, :])
@@ -383,11 +381,10 @@ def _reach(s: _Sample, tol: float, kmax: float, exempt: NDArray | None = None) -
     bd = np.abs(np.diag(s.b))
     # (1) The disc lies beyond the trust window.
     h1 = _quad_reach(s.g, bd + s.a, c.real - kmax - s.nu)
-    # (2) It cannot hold a significant eigenvalue: (1 + tol)|Im z| <= tol |z| for every z.
-    k2 = 1.0 + 2.0 * tol
-    h2 = _quad_reach(
-        k2 * s.g, k2 * (s.a + bd), tol * np.abs(c) - (1.0 + tol) * np.abs(c.imag) - k2 * s.nu
-    )
+    # (2) It cannot hold a significant eigenvalue: |Im z| <= tol |z| for every z in it,
+    # since |Im z| <= |Im c| + d and |z| >= |c| - d for a disc of centre c, radius d.
+    k2 = 1.0 + tol
+    h2 = _quad_reach(k2 * s.g, k2 * (s.a + bd), tol * np.abs(c) - np.abs(c.imag) - k2 * s.nu)
     # (3) A real-centred disc disjoint from every other disc.
     db = np.abs(np.diag(s.b)[:, None] - np.diag(s.b)[None, :])
     gap = np.abs(c[:, None] - c[None, :]) - 2.0 * s.nu
@@ -565,6 +562,8 @@ def coalescence_boundary(
     islands: list[tuple[float, float]] = []  # certified intervals beyond ``cert``
     sig: tuple[_Sample, NDArray, float] | None = None  # (sample, pair, exempt reach)
     anchor = math.inf  # below a significant sample: only its pair can be significant above
+    last: tuple[float, float] | None = None  # the previous sample and its reach
+    trend: float | None = None  # where the reaches of the last two samples extrapolate to 0
     track: list[tuple[float, NDArray]] = []  # the pair's eigenvalues at samples
     while True:
         if srch.evaluations >= srch.limit:
@@ -598,6 +597,11 @@ def coalescence_boundary(
             lams = [cert + (0.5 * gap if step < _COLLAPSE * 10.0 * gap else min(step, 0.5 * gap))]
         else:
             lams = sorted({min(cert + step * (1.0 + 1.6 * j), lam_max) for j in range(_BATCH)})
+            if trend is not None and trend > lams[-1]:
+                # The reach shrinks linearly towards a point (a pair nearing significance,
+                # or an exceptional point): probe just beyond it.
+                lams = [min(trend, lam_max)]
+            trend = None
         if lams[0] <= cert * (1.0 + 1e-15):
             if sig is None:
                 return not_found(False)
@@ -636,6 +640,10 @@ def coalescence_boundary(
                 pair_idx = np.array([i, int(np.argmin(gaps))])
                 srch.evaluations += 1
                 r = max(r, _pair_reach(srch.diag, srch.a_hat, lam, tol, kmax, pair_idx))
+            if sig is None and last is not None and r < 0.7 * last[1] and lam > last[0]:
+                zero = lam + r * (lam - last[0]) / (last[1] - r)
+                trend = zero + max(r, 1e-9 * zero)
+            last = (lam, r)
             if lam - r <= cert:
                 cert = max(cert, lam + r)
                 while islands and islands[0][0] <= cert:
@@ -646,7 +654,10 @@ def coalescence_boundary(
             else:
                 islands.append((lam - r, lam + r))
                 islands.sort()
-                step = max(r, 0.5 * step)
+                # Shorten the stride unless the reach collapsed (a pair nearing
+                # significance): then keep probing as far.
+                if r >= _COLLAPSE * step:
+                    step = max(r, 0.5 * step)
 
 
 def _nearest(track: list[tuple[float, NDArray]], lam: float) -> NDArray:

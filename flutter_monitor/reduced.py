@@ -408,6 +408,7 @@ def build_certified_model(
     krylov_modes = 0
     while True:
         if size > cfg.max_size:
+            last = last or f"{m} flutter modes need a basis of at least {size} vectors"
             raise CertificationError(
                 f"reduced.max_size: {cfg.max_size!r} is too small to certify the online "
                 f"engine against the full path ({last}); allowed: a larger reduced.max_size "

@@ -155,8 +155,18 @@ def _bad_config(tmp_path: Path, old: str, new: str) -> Path:
         ("      width_m: 0.3 ", "      # width_m removed ", "plate.width_m"),
         ('boundary: "SSSS"', 'boundary: "SXSS"', "boundary"),
         ("    mesh:\n", "    mesh: [\n", "not valid YAML"),
+        ("    mesh:\n", "    reduced:\n      t_max_c: 2000.0\n    mesh:\n", "reduced.t_max_c"),
+        ("    mesh:\n", "    reduced:\n      max_size: 12\n    mesh:\n", "reduced.max_size"),
     ],
-    ids=["negative_length", "mesh_out_of_range", "missing_key", "bad_boundary", "yaml_syntax"],
+    ids=[
+        "negative_length",
+        "mesh_out_of_range",
+        "missing_key",
+        "bad_boundary",
+        "yaml_syntax",
+        "envelope_extrapolates_modulus_to_zero",
+        "uncertifiable_online_engine",
+    ],
 )
 def test_bad_config_exits_non_zero_naming_parameter(tmp_path, old, new, word) -> None:
     bad = _bad_config(tmp_path, old, new)
