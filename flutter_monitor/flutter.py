@@ -432,7 +432,8 @@ def _root(
     """
     fa = ds[xs.index(a)]
     fb = ds[xs.index(b)]
-    tol = rtol * max(abs(b), 1e-300)
+    # Relative to the root (>= a), not to the bracket: a bracket may be wide.
+    tol = rtol * max(abs(a), 1e-9 * abs(b), 1e-300)
     for _ in range(100):
         cand = None
         if len(xs) >= 3:
@@ -493,10 +494,26 @@ class _Search:
         the discs ``pair`` of ``ref`` (the two nearest to their centres)."""
         self.evaluations += 1
         mu, x = _eig(self.diag + lam * self.a_hat, vectors)
-        centres, radii = ref.discs(lam - ref.lam)
-        dist = np.min(np.abs(mu[:, None] - centres[pair][None, :]) / (1.0 + radii[pair]), axis=1)
-        pick = np.argsort(dist, kind="stable")[:2]
+        centres, _ = ref.discs(lam - ref.lam)
+        pick = _pick_pair(mu, centres[pair])
         return mu[pick], (None if x is None else x[:, pick])
+
+
+def _pick_pair(mu: NDArray, near: NDArray | None, dist: NDArray | None = None) -> NDArray:
+    """Indices (sorted) of the pair among eigenvalues ``mu`` nearest to ``near`` ``(2,)``
+    (or by the distances ``dist``): the nearest one, and its conjugate if it is complex,
+    else the nearest other eigenvalue (a conjugate pair is never split)."""
+    if dist is None:
+        assert near is not None
+        dist = np.min(np.abs(mu[:, None] - near[None, :]), axis=1)
+    order = np.argsort(dist, kind="stable")
+    i = int(order[0])
+    if mu[i].imag != 0.0:
+        j = int(np.argmin(np.abs(mu - np.conj(mu[i]))))
+        if j != i:
+            return np.sort(np.array([i, j]))
+    rest = [int(k) for k in order[1:] if mu[k].imag == 0.0 or k == order[1]]
+    return np.sort(np.array([i, rest[0]]))
 
 
 def _disc_value(mu: NDArray) -> float:
@@ -564,6 +581,7 @@ def coalescence_boundary(
     anchor = math.inf  # below a significant sample: only its pair can be significant above
     last: tuple[float, float] | None = None  # the previous sample and its reach
     trend: float | None = None  # where the reaches of the last two samples extrapolate to 0
+    fill_step = step  # stride of the fill below an island: the last reach
     track: list[tuple[float, NDArray]] = []  # the pair's eigenvalues at samples
     while True:
         if srch.evaluations >= srch.limit:
@@ -592,9 +610,13 @@ def coalescence_boundary(
             # Divide the gap below the significant sample into equal parts.
             lams = [cert + gap * (j + 1) / (_SIG_BATCH + 1) for j in range(_SIG_BATCH)]
         elif islands:
-            # Fill the gap below the first island; where the reach has collapsed (a pair
-            # nearing significance) bisect it instead, which probes across.
-            lams = [cert + (0.5 * gap if step < _COLLAPSE * 10.0 * gap else min(step, 0.5 * gap))]
+            # Fill the gap below the first island with strides of the last reach; where
+            # that has collapsed (a pair nearing significance) bisect it, which probes
+            # across.
+            fill = cert + (
+                0.5 * gap if fill_step < _COLLAPSE * 10.0 * gap else min(fill_step, 0.5 * gap)
+            )
+            lams = [fill]
         else:
             lams = sorted({min(cert + step * (1.0 + 1.6 * j), lam_max) for j in range(_BATCH)})
             if trend is not None and trend > lams[-1]:
@@ -624,7 +646,7 @@ def coalescence_boundary(
                 # Below a significant sample: discs that exempt the pair (tracked by
                 # continuity) extend the range where only the pair can be significant.
                 near = _nearest(track, lam)
-                idx = np.sort(np.argsort(np.min(np.abs(s.mu[:, None] - near[None, :]), axis=1))[:2])
+                idx = _pick_pair(s.mu, near)
                 r_e = _reach(s, tol, kmax, idx)
                 if lam + r_e >= anchor and r_e > r:
                     anchor = min(anchor, lam - r_e)
@@ -644,20 +666,18 @@ def coalescence_boundary(
                 zero = lam + r * (lam - last[0]) / (last[1] - r)
                 trend = zero + max(r, 1e-9 * zero)
             last = (lam, r)
+            fill_step = max(r, 1e-12 * lam)
             if lam - r <= cert:
                 cert = max(cert, lam + r)
                 while islands and islands[0][0] <= cert:
                     cert = max(cert, islands.pop(0)[1])
-                # Never shrink the stride on success: where the reach collapses (a pair
-                # nearing significance) the next sample probes beyond it.
-                step = max(r, step)
             else:
                 islands.append((lam - r, lam + r))
                 islands.sort()
-                # Shorten the stride unless the reach collapsed (a pair nearing
-                # significance): then keep probing as far.
-                if r >= _COLLAPSE * step:
-                    step = max(r, 0.5 * step)
+            # The probing stride never shrinks: where the reach collapses (a pair nearing
+            # significance) the next probe lands beyond it, and the gap left below is
+            # filled (and bisected) from the certified side.
+            step = max(r, step)
 
 
 def _nearest(track: list[tuple[float, NDArray]], lam: float) -> NDArray:
@@ -687,44 +707,38 @@ def _finish(
     """
     ref, pair, r_p = sig
     if track and ref.lam - r_p > cert:
-        track = sorted(track, key=lambda t: t[0])
+        prev = ref.mu[pair]
 
-        def pair_at(lam: float) -> NDArray:
+        def pair_at(lam: float, near: NDArray) -> NDArray:
+            srch.evaluations += 1
             mu = _eig(srch.diag + lam * srch.a_hat, False)[0]
-            near = _nearest(track, lam)
-            idx = np.argsort(np.min(np.abs(mu[:, None] - near[None, :]), axis=1))[:2]
-            return mu[idx]
+            return mu[_pick_pair(mu, near)]
 
         def significant(mu: NDArray) -> bool:
             return bool(np.any((np.abs(mu.imag) > srch.tol * np.abs(mu)) & (mu.real <= srch.kmax)))
 
-        grid = cert + (ref.lam - cert) * np.arange(1, _PAIR_SCAN + 1) / _PAIR_SCAN
-        lo, hi = cert, ref.lam
+        # Follow the pair down from the significant sample (continuity), and keep the
+        # lowest significant grid point.
+        grid = cert + (ref.lam - cert) * np.arange(_PAIR_SCAN - 1, -1, -1) / _PAIR_SCAN
+        hi, near_hi = ref.lam, prev
         for lam in grid:
-            srch.evaluations += 1
-            mu = pair_at(float(lam))
-            track.append((float(lam), mu))
-            track.sort(key=lambda t: t[0])
+            mu = pair_at(float(lam), prev)
+            prev = mu
             if significant(mu):
-                hi = float(lam)
-                break
-            lo = float(lam)
+                hi, near_hi = float(lam), mu
+        lo = max(cert, hi - (ref.lam - cert) / _PAIR_SCAN)
         for _ in range(50):
             if hi - lo <= 1e-7 * hi:
                 break
             mid = 0.5 * (lo + hi)
-            srch.evaluations += 1
-            mu = pair_at(mid)
-            track.append((mid, mu))
-            track.sort(key=lambda t: t[0])
+            mu = pair_at(mid, near_hi)
             if significant(mu):
-                hi = mid
+                hi, near_hi = mid, mu
             else:
                 lo = mid
         s_new = srch.sample(hi)
         if s_new is not None:
-            near = _nearest(track, hi)
-            idx = np.sort(np.argsort(np.min(np.abs(s_new.mu[:, None] - near[None, :]), axis=1))[:2])
+            idx = _pick_pair(s_new.mu, near_hi)
             ref, pair, r_p = s_new, idx, max(_reach(s_new, srch.tol, srch.kmax, idx), 0.0)
     lam_sig = ref.lam
     if pair.size != 2:
@@ -741,7 +755,7 @@ def _finish(
         if s is None or srch.evaluations >= srch.limit:
             certified = False
             break
-        idx = np.argsort(np.min(np.abs(s.mu[:, None] - mu_lo[None, :]), axis=1))[:2]
+        idx = _pick_pair(s.mu, mu_lo)
         r = _reach(s, srch.tol, srch.kmax, np.sort(idx))
         if r <= 0.0:
             certified = False

@@ -11,11 +11,12 @@ piston-theory flow: modes ``(m, s)`` (streamwise, spanwise half-waves) with
 
 (aspect ratio ``r``, bending ratios ``d1 = 1, d2, d3``, a uniform in-plane thermal
 compression ``N`` up to 90 % of buckling, overall scale ``c``), so ``kappa`` spreads from
-~1e1 to ~1e5 like plate modes. ``a_hat`` has the piston-theory structure
-``a_(ms),(ps) = g 4 m p / (m^2 - p^2)`` for ``m + p`` odd and the same ``s`` (antisymmetric,
-strongest between streamwise neighbours; zero between spanwise families), plus a smaller
-symmetric part (up to 30 % of it, same-``s`` pairs, as other edge conditions and Ritz
-enrichment give) and a small diagonal (a few % drift of ``kappa`` over the onset range).
+~1e1 to ~1e5 like plate modes (added high modes below reach ~1e6). ``a_hat`` has the
+piston-theory structure ``a_(ms),(ps) = g 4 m p / (m^2 - p^2)`` for ``m + p`` odd and the
+same ``s`` (antisymmetric, strongest between streamwise neighbours; zero between
+spanwise families), plus a smaller symmetric part (up to 30 % of it, same-``s`` pairs, as
+other edge conditions and Ritz enrichment give) and a small diagonal (a few % drift of
+``kappa`` over the onset range).
 ``lambda_max`` is a few times the base onset estimate ``min |dkappa| / (2 sqrt(-a_ij a_ji))``.
 
 Families (``seed % 10``; ``FAMILIES``; extras at random on top):
@@ -23,7 +24,7 @@ Families (``seed % 10``; ``FAMILIES``; extras at random on top):
 0 ``plate``: the base plate; in half the seeds ``kappa_max`` is the last structural mode
   and 1-4 stiff "enrichment" modes with dense coupling sit above it (as in production).
 1 ``degenerate``: square isotropic plate: exactly degenerate, exactly uncoupled pairs
-  ``(m, s) / (s, m)`` (equal ``kappa`` to the last bit), all round-off.
+  ``(m, s) / (s, m)`` (equal ``kappa`` to the last bit; any complex part is round-off).
 2 ``near-degenerate``: as 1 but one or two degenerate pairs split by 1e-6..1e-3 relative
   and weakly antisymmetrically coupled: they coalesce early but their ``|Im mu| / |mu|``
   stays below a quarter of the tolerance up to ``lambda_max``: never an onset.
@@ -223,9 +224,7 @@ def _spectator(kappa0: float, target: float, lam_hit: float) -> tuple[NDArray, N
     return np.array([kappa0]), np.array([[(target - kappa0) / lam_hit]])
 
 
-def _mix(
-    rng: np.random.Generator, a: NDArray, n_base: int, kappa: NDArray, lam: float
-) -> None:
+def _mix(rng: np.random.Generator, a: NDArray, n_base: int, kappa: NDArray, lam: float) -> None:
     """Weak coupling of the added modes with the plate: where they cross a plate mode
     the crossing becomes an avoided crossing or a tiny bubble whose ``|Im| <= c lam``
     stays below ``1e-2 TOL`` of the smallest kappa (never significant)."""
@@ -268,10 +267,7 @@ def random_modal_problem(seed: int) -> tuple[NDArray, NDArray, float, float]:
     lam_est = _estimate(kappa, a)
     if not np.isfinite(lam_est):  # a single spanwise family of one mode, say
         lam_est = float(kappa[-1] / g)
-    if fam in ("degenerate", "near-degenerate"):
-        # Keep each degenerate pair exactly degenerate: equal diagonal, no mutual terms.
-        pass
-    else:
+    if fam not in ("degenerate", "near-degenerate"):  # those keep a zero diagonal
         _add_diagonal(rng, kappa, a, lam_est)
     if fam == "crossing":
         # Spanwise families drift apart: uncoupled eigenvalues of different s cross.
@@ -514,9 +510,7 @@ def _closed_form_cases() -> list[ClosedFormCase]:
     kp = [1000.0, 1000.0 + 2.0 * t * 50.0]
     r = _root(kp[0], kp[1], pp)
     k, a = _blocks((kp, pp), ([1100.0], [[0.0]]), ([1300.0], [[-1.5]]))
-    cases.append(
-        ClosedFormCase("passing", k, a, 1000.0, None, True, r, 0.5 * (kp[0] + kp[1]) + r)
-    )
+    cases.append(ClosedFormCase("passing", k, a, 1000.0, None, True, r, 0.5 * (kp[0] + kp[1]) + r))
     # Degenerate at lambda = 0 and coupled: complex at once, onset 0.
     k, a = _blocks(([500.0, 500.0], [[0.0, 2.0], [-2.0, 0.0]]), ([2000.0], [[-1.0]]))
     ls0 = _significant_2x2(500.0, 500.0, 2.0)
