@@ -110,6 +110,50 @@ def online(n: int, n_updates: int, n_full: int) -> dict:
     return out
 
 
+def online_random_panels(n_panels: int, n_updates: int) -> dict:
+    """Update timings on the random panels of the test set (tests/random_panels.py), at
+    seeded conditions inside each panel's certified envelope."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from random_panels import random_panel
+
+    rows = []
+    for seed in range(n_panels):
+        cfg, _, desc = random_panel(seed)
+        t0 = time.perf_counter()
+        try:
+            mon = FlutterMonitor(cfg)
+        except Exception as exc:  # noqa: BLE001 - reported, not hidden
+            rows.append({"panel": desc, "error": str(exc)[:200]})
+            continue
+        pre = time.perf_counter() - t0
+        env = mon.certificate.envelope
+        rng = np.random.default_rng(seed)
+        conds = []
+        while len(conds) < n_updates:
+            t_le, t_te = (float(v) for v in rng.uniform(env.t_min_c, env.t_max_c, 2))
+            if env.contains(t_le, t_te):
+                conds.append(FlightCondition(2.5, 3.0e4, t_le, t_te))
+        times = np.array([mon.update(c).compute_time_s for c in conds])
+        rows.append(
+            {
+                "panel": desc,
+                "precompute_s": round(pre, 2),
+                "flutter_modes": mon.certificate.flutter_modes,
+                "basis_size": mon.certificate.basis_size,
+                "certified_lambda_rel_error": mon.certificate.lambda_rel_error,
+                "update_median_ms": round(float(np.median(times)) * 1e3, 3),
+                "update_p99_ms": round(float(np.percentile(times, 99)) * 1e3, 3),
+            }
+        )
+    med = [r["update_median_ms"] for r in rows if "update_median_ms" in r]
+    return {
+        "panels": rows,
+        "worst_update_median_ms": max(med) if med else None,
+        "panels_with_median_over_1ms": sum(m > 1.0 for m in med),
+        "build_errors": sum("error" in r for r in rows),
+    }
+
+
 def memory(n: int) -> dict:
     """Precompute time and peak RSS of a fresh process that builds the monitor."""
     code = (
@@ -178,6 +222,7 @@ def main() -> int:
             online(20, 300 if args.quick else 1000, 0),
         ],
         "precompute_memory": [memory(n) for n in sizes],
+        "online_random_panels": online_random_panels(10 if args.quick else 40, 50),
     }
     if not args.quick:
         result["node_latency"] = node_latency(args.node_duration)
@@ -185,6 +230,7 @@ def main() -> int:
         "update_median_ms_10x10": 0.5,
         "update_p99_ms_10x10": 2.0,
         "update_median_ms_20x20": 1.0,
+        "update_median_ms_every_random_panel": 1.0,
         "full_over_reduced_ratio_aim": 200,
     }
     print(json.dumps(result, indent=2))

@@ -246,7 +246,7 @@ class ReducedConfig:
     gradient_max_c: float | None = None
     flutter_modes: int = 0
     snapshot_modes: int = 12
-    max_size: int = 96
+    max_size: int = 160
     lambda_rtol: float = 1e-3
     frequency_rtol: float = 1e-5
     validation_fields: int = 7

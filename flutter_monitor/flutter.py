@@ -206,8 +206,10 @@ def _eig(h: NDArray, vectors: bool = True) -> tuple[NDArray, NDArray | None]:
     mu = wr + 1j * wi
     if not vectors:
         return mu, None
-    x = vr.astype(complex)
     first = np.flatnonzero(wi > 0.0)
+    if not first.size:
+        return mu, vr  # a real spectrum: real eigenvectors (real arithmetic downstream)
+    x = vr.astype(complex)
     if first.size:
         re, im = vr[:, first], vr[:, first + 1]
         x[:, first] = re + 1j * im
@@ -226,18 +228,22 @@ def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) 
     """Diagonalise ``H(lam) = diag + lam A_hat`` and bound its eigenvalues nearby
     (module docstring); ``None`` for a numerically defective sample."""
     h = diag + lam * a_hat
-    mu, x = _eig(h)
+    mu_c, x = _eig(h)
     assert x is not None
-    if not np.all(np.isfinite(mu)):
+    if not np.all(np.isfinite(mu_c)):
         return None
+    mu = mu_c.real if x.dtype.kind == "f" else mu_c
     try:
         xi = np.linalg.inv(x)
     except np.linalg.LinAlgError:
         return None
     # Balance the eigenvector scaling (rows of X^-1 and columns of X of equal norm).
-    sc = np.sqrt(
-        np.sqrt((xi.real**2 + xi.imag**2).sum(axis=1) / (x.real**2 + x.imag**2).sum(axis=0))
-    )
+    if x.dtype.kind == "f":
+        sc = np.sqrt(np.sqrt((xi * xi).sum(axis=1) / (x * x).sum(axis=0)))
+    else:
+        sc = np.sqrt(
+            np.sqrt((xi.real**2 + xi.imag**2).sum(axis=1) / (x.real**2 + x.imag**2).sum(axis=0))
+        )
     x = x * sc
     xi = xi / sc[:, None]
     if not np.all(np.isfinite(xi)) or np.abs(x).max() * np.abs(xi).max() > 1e12:
@@ -686,7 +692,7 @@ def _nearest(track: list[tuple[float, NDArray]], lam: float) -> NDArray:
 
 
 #: Points of the one-dimensional scan of the pair's own significance (see _finish).
-_PAIR_SCAN = 8
+_PAIR_SCAN = 4
 
 
 def _finish(
@@ -727,8 +733,10 @@ def _finish(
             if significant(mu):
                 hi, near_hi = float(lam), mu
         lo = max(cert, hi - (ref.lam - cert) / _PAIR_SCAN)
+        width = ref.lam - cert
         for _ in range(50):
-            if hi - lo <= 1e-7 * hi:
+            # Coarse: the point only anchors the walk back to the coalescence.
+            if hi - lo <= max(1e-2 * width, 1e-9 * hi):
                 break
             mid = 0.5 * (lo + hi)
             mu = pair_at(mid, near_hi)

@@ -236,13 +236,17 @@ def _ritz_enriched(kappa: NDArray, krylov: NDArray, m: int) -> tuple[NDArray, ND
 
 def snapshots(
     model: PanelModel, envelope: Envelope, snapshot_modes: int, krylov_modes: int
-) -> NDArray:
+) -> tuple[NDArray, NDArray]:
     """Snapshots at each training field of ``envelope``: the lowest ``snapshot_modes``
     structural modes (with thermal prestress where the panel is restrained and not
-    buckled) and two Krylov blocks ``(K^-1 A)^j Phi`` of the lowest ``krylov_modes``,
-    ``(n_free, n_snapshots)``."""
-    snaps = []
+    buckled) and two Krylov blocks ``(K^-1 A)^j Phi`` of the lowest ``krylov_modes``.
+
+    Returns ``(protected, rest)``: the lowest ``max(krylov_modes, 6)`` modes of every
+    field, which the basis keeps exactly, and the other snapshots, ``(n_free, k)`` each.
+    """
+    keep, rest = [], []
     prestressed = model.config.thermal.inplane_edges != "free"
+    n_keep = max(krylov_modes, N_CERTIFIED_FREQUENCIES)
     for field in envelope.training_fields():
         try:
             if not prestressed:
@@ -253,25 +257,40 @@ def snapshots(
             k = model.stiffness(field)
             _, modes = natural_modes(model, field, snapshot_modes, prestress=False)
         lu = spla.splu(k.tocsc())
-        snaps += krylov_vectors(lu, model.aero, modes[:, :krylov_modes], 2)
-        snaps.append(modes)
-    return np.hstack(snaps)
+        rest += krylov_vectors(lu, model.aero, modes[:, :krylov_modes], 2)[1:]
+        keep.append(modes[:, :n_keep])
+        rest.append(modes[:, n_keep:])
+    return np.hstack(keep), np.hstack(rest)
 
 
 class _Pod:
-    """M-orthonormal POD of snapshots ``(n_free, n_s)``: :meth:`basis` of any size."""
+    """Basis of any size from snapshots: the protected ones exactly (M-orthonormalised),
+    then the dominant POD directions of the rest, M-orthogonal to them."""
 
-    def __init__(self, model: PanelModel, s: NDArray) -> None:
-        self.v = m_orthonormalize(model.mass, s, drop=1e-12)
-        norms = np.sqrt(np.einsum("ij,ij->j", s, model.mass @ s))
-        coeff = self.v.T @ (model.mass @ (s / norms))
+    def __init__(self, model: PanelModel, protected: NDArray, rest: NDArray) -> None:
+        mass = model.mass
+        self.q = m_orthonormalize(mass, protected, drop=1e-12)
+        r = rest - self.q @ (self.q.T @ (mass @ rest))
+        norms = np.sqrt(np.maximum(np.einsum("ij,ij->j", r, mass @ r), 0.0))
+        r = r[:, norms > 1e-8 * max(norms.max(), 1e-300)]
+        if r.shape[1] == 0:
+            self.v = np.zeros((protected.shape[0], 0))
+            self.u = np.zeros((0, 0))
+            return
+        self.v = m_orthonormalize(mass, r, drop=1e-12)
+        self.v = self.v - self.q @ (self.q.T @ (mass @ self.v))
+        self.v = m_orthonormalize(mass, self.v, drop=1e-12)
+        nr = np.sqrt(np.einsum("ij,ij->j", r, mass @ r))
+        coeff = self.v.T @ (mass @ (r / nr))
         self.u, _, _ = np.linalg.svd(coeff, full_matrices=False)
 
     def basis(self, size: int) -> NDArray:
-        """The ``size`` dominant directions, ``(n_free, min(size, rank))``."""
-        if self.v.shape[1] <= size:
-            return self.v
-        return self.v @ self.u[:, :size]
+        """The protected vectors and the dominant others, ``size`` in all (at least the
+        protected ones), M-orthonormal."""
+        extra = max(size - self.q.shape[1], 0)
+        if extra == 0 or self.v.shape[1] == 0:
+            return self.q
+        return np.hstack([self.q, self.v @ self.u[:, :extra]])
 
 
 def project(model: PanelModel, v: NDArray, flutter_modes: int) -> ReducedModel:
@@ -300,8 +319,8 @@ def build_reduced_model(
     """Snapshot (:func:`snapshots`), compress (POD, at most ``size`` vectors) and project
     (:func:`project`), offline, on ``envelope`` (default: the panel's)."""
     env = model.config.envelope if envelope is None else envelope
-    s = snapshots(model, env, snapshot_modes, flutter_modes)
-    return project(model, _Pod(model, s).basis(size), flutter_modes)
+    keep, rest = snapshots(model, env, snapshot_modes, flutter_modes)
+    return project(model, _Pod(model, keep, rest).basis(size), flutter_modes)
 
 
 def _describe(field: TemperatureField) -> str:
@@ -321,7 +340,11 @@ def _errors(
     lam_err, f_err, worst, why = 0.0, 0.0, "", ""
     n = N_CERTIFIED_FREQUENCIES
     for field, fa in refs:
-        prob = red.online_problem(model.zone_q(field), extra(field))
+        try:
+            prob = red.online_problem(model.zone_q(field), extra(field))
+        except (SingularPanelError, np.linalg.LinAlgError) as exc:
+            why = why or f"at {_describe(field)} the reduced model fails ({exc})"
+            return math.inf, math.inf, _describe(field), why
         res = red.flutter(prob, cfg)
         ref = fa.flutter
         fe = float(np.max(np.abs(np.sqrt(prob.kappa[:n] / fa.kappa[:n]) - 1.0)))
@@ -417,9 +440,16 @@ def build_certified_model(
             )
         if pod is None or m > krylov_modes:
             krylov_modes = m + 4
-            s = snapshots(model, env, max(cfg.snapshot_modes, m + 8), krylov_modes)
-            pod = _Pod(model, s)
-        red = project(model, pod.basis(size), m)
+            keep, rest = snapshots(model, env, max(cfg.snapshot_modes, m + 8), krylov_modes)
+            pod = _Pod(model, keep, rest)
+        basis = pod.basis(size)
+        if basis.shape[1] < 2 * max(m, N_CERTIFIED_FREQUENCIES) + 2:
+            raise CertificationError(
+                f"reduced.max_size: {cfg.max_size!r}: the snapshots span only "
+                f"{basis.shape[1]} directions, too few for {m} flutter modes ({last}); "
+                "allowed: more reduced.snapshot_modes, or solver='full'"
+            )
+        red = project(model, basis, m)
 
         def extra_r(field: TemperatureField, red: ReducedModel = red) -> NDArray | None:
             return None if extra is None else extra(field, red.basis)

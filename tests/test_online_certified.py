@@ -121,11 +121,26 @@ def _conditions(seed: int, mon: FlutterMonitor) -> list[tuple[float, float]]:
     return out
 
 
+@functools.cache
+def _outcome(seed: int) -> FlutterMonitor | CertificationError:
+    cfg, _, _ = random_panel(seed)
+    try:
+        return FlutterMonitor(cfg)
+    except CertificationError as exc:
+        return exc
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", range(min(N_ONLINE, N_PANELS)), ids=panel_id)
+@pytest.mark.parametrize("seed", range(N_PANELS), ids=panel_id)
 def test_online_matches_full_path_on_random_panels(seed):
-    cfg, _, desc = random_panel(seed)
-    mon = FlutterMonitor(cfg)
+    """Every random panel either certifies, and then agrees with the full path at random
+    conditions of its envelope, or stops start-up with the reason (never a wrong number)."""
+    _, _, desc = random_panel(seed)
+    mon = _outcome(seed)
+    if isinstance(mon, CertificationError):
+        text = str(mon)
+        assert text.startswith("reduced.max_size:") and "allowed:" in text, text
+        pytest.skip(f"not certifiable within reduced.max_size (start-up stops): {text[:160]}")
     for t_le, t_te in _conditions(seed, mon):
         rep = mon.update(FlightCondition(2.5, 3.0e4, t_le, t_te))
         full = flutter_analysis(mon.model, LinearField(t_le, t_te))
@@ -138,3 +153,10 @@ def test_online_matches_full_path_on_random_panels(seed):
         f_err = np.max(np.abs(rep.natural_frequencies_hz / full.natural_frequencies_hz[:6] - 1))
         assert f_err <= 1e-5, f"{where}: frequency error {f_err:.3g}"
         assert math.isfinite(rep.margin)
+
+
+@pytest.mark.slow
+def test_at_least_forty_random_panels_certify():
+    """The comparison above covers at least N_ONLINE panels."""
+    certified = [s for s in range(N_PANELS) if not isinstance(_outcome(s), CertificationError)]
+    assert len(certified) >= N_ONLINE, (len(certified), N_PANELS)
