@@ -204,6 +204,12 @@ def node_latency(duration: float) -> dict | None:
         return {"error": "unparsable output", "stdout": text[-500:]}
 
 
+def _single_threaded() -> int:
+    from flutter_monitor.node import limit_blas_threads
+
+    return limit_blas_threads(1)
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="fewer repetitions, no 30x30, no node")
@@ -217,6 +223,8 @@ def main() -> int:
             "numpy": np.__version__,
         },
         "core_full_order": [core(n) for n in sizes],
+        # The online engine runs as the node runs it: OpenBLAS limited to one thread.
+        "blas_threads_limited": _single_threaded(),
         "online": [
             online(10, 500 if args.quick else 3000, 20 if args.quick else 60),
             online(20, 300 if args.quick else 1000, 0),

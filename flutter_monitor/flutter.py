@@ -348,32 +348,48 @@ def _pair_reach(
     np.fill_diagonal(ab, 0.0)
     k2 = 1.0 + tol
     real = np.abs(c.imag) <= 1e-12 * np.abs(c)
-    best = 0.0
-    h_try = max(1e-12 * max(abs(lam), 1.0), 1e-9 * abs(c[:2]).max() / max(bd.max(), 1e-300))
-    for _ in range(60):
-        ok = False
-        for sc in _PAIR_SCALES:
-            d = np.ones(n)
-            d[1] = sc
-            ratio = d[None, :] / d[:, None]
-            rad = (am0 * ratio).sum(axis=1) + h_try * (ab * ratio).sum(axis=1)
-            out = c.real - h_try * bd - rad > kmax
-            weak = k2 * (rad + h_try * bd) <= tol * np.abs(c) - np.abs(c.imag)
-            sep = (
-                np.abs(c[:, None] - c[None, :])
-                - h_try * np.abs(b.diagonal()[:, None] - b.diagonal()[None, :])
-                - rad[:, None]
-                - rad[None, :]
-            )
-            np.fill_diagonal(sep, np.inf)
-            iso = real & np.all(sep > 0.0, axis=1)
-            if np.all(out | weak | iso):
-                ok = True
-                break
-        if not ok:
+    bdiag = b.diagonal()
+    dbd = np.abs(bdiag[:, None] - bdiag[None, :])
+    dcc = np.abs(c[:, None] - c[None, :])
+    # All scalings at once: d = (1, s, 1, ...), entries M_ij d_j / d_i.
+    d = np.ones((_PAIR_SCALES.size, n))
+    d[:, 1] = _PAIR_SCALES
+    ratio = d[:, None, :] / d[:, :, None]  # (S, n, n)
+    r0 = (am0 * ratio).sum(axis=2)  # (S, n)
+    r1 = (ab * ratio).sum(axis=2)
+
+    def safe(h_try: float) -> bool:
+        rad = r0 + h_try * r1
+        out = c.real - h_try * bd - rad > kmax
+        weak = k2 * (rad + h_try * bd) <= tol * np.abs(c) - np.abs(c.imag)
+        sep = dcc - h_try * dbd - rad[:, :, None] - rad[:, None, :]
+        sep[:, np.arange(n), np.arange(n)] = np.inf
+        iso = real & np.all(sep > 0.0, axis=2)
+        return bool(np.any(np.all(out | weak | iso, axis=1)))
+
+    # Geometric search for the largest safe |h| (the conditions are monotone in |h|).
+    h_lo, h_try = (
+        0.0,
+        max(
+            1e-9 * max(abs(lam), 1.0),
+            1e-6 * float(np.abs(c[:2]).max()) / max(float(bd.max()), 1e-300),
+        ),
+    )
+    if not safe(h_try):
+        return 0.0
+    for _ in range(40):
+        if not safe(2.0 * h_try):
             break
-        best = h_try
         h_try *= 2.0
+    h_lo = h_try
+    h_hi = 2.0 * h_try
+    for _ in range(6):
+        mid = 0.5 * (h_lo + h_hi)
+        if safe(mid):
+            h_lo = mid
+        else:
+            h_hi = mid
+    best = h_lo
     return best
 
 
