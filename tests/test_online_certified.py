@@ -36,7 +36,7 @@ CONDITIONS = 2
 
 def _carbon_epoxy(n: int = 6) -> PanelConfig:
     """A carbon/epoxy panel whose table covers 20-150 °C: E2 extrapolates to zero near
-    350 °C, so an envelope up to 500 °C is impossible."""
+    312 °C, so an envelope up to 500 °C is impossible."""
     mat = PlyMaterial(
         (20.0, 80.0, 150.0),
         (140e9, 136e9, 128e9),
