@@ -26,16 +26,14 @@ import math
 import re
 from dataclasses import MISSING, dataclass, field, fields, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import yaml
 
 from .boundary import validate_boundary
+from .envelope import Envelope, default_limits, modulus_limits
 from .materials import PlyMaterial
-
-if TYPE_CHECKING:
-    from .envelope import Envelope
 
 __all__ = [
     "AeroConfig",
@@ -296,8 +294,6 @@ class ReducedConfig:
         Raises :class:`ConfigError` when an explicit limit extrapolates a modulus to zero
         or below (the message names the key, its value and the limit).
         """
-        from .envelope import default_limits, modulus_limits
-
         lo_d, hi_d = default_limits(material)
         zero_lo, zero_hi, name_lo, name_hi = modulus_limits(material)
         t_min = lo_d if self.t_min_c is None else self.t_min_c
@@ -328,8 +324,6 @@ class ReducedConfig:
     @property
     def envelope(self) -> Envelope:
         """The resolved envelope (after :meth:`resolved`)."""
-        from .envelope import Envelope
-
         if self.t_min_c is None or self.t_max_c is None or self.gradient_max_c is None:
             raise ValueError("reduced config not resolved against a material")
         return Envelope(self.t_min_c, self.t_max_c, self.gradient_max_c)

@@ -79,7 +79,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -162,28 +162,22 @@ def _triu(n: int) -> tuple[NDArray, NDArray]:
 _CLOSE = 0.05
 #: Largest ``|h| ||E||_inf`` of the first-order similarity (Neumann factor 4/3).
 _NEUMANN = 0.25
-#: Samples per step while no significant eigenvalue has been seen, and in the gap below
-#: a significant sample (sequential: each sample's reach sets the next step).
-_BATCH = 1
-_SIG_BATCH = 1
 
 
 @dataclass(frozen=True)
 class _Sample:
     """Eigen-decomposition of ``H(lam)`` and its Gershgorin disc data (module docstring).
 
-    ``mu`` ``(n,)`` eigenvalues; ``x`` ``(n, n)`` scaled right eigenvectors; ``b``
-    ``(n, n)`` ``X^-1 A_hat X``; ``centre`` disc centres at ``h = 0``; ``nu`` round-off
-    radius; ``a`` ``(n,)`` first-order and ``g`` ``(n,)`` second-order radius rates;
-    ``h_e`` the largest ``|h|`` of the expansion; ``reach`` the certified ``|h|``
-    (:func:`_reach`).
+    ``mu`` ``(n,)`` eigenvalues, the disc centres at ``h = 0``; ``b`` ``(n, n)``
+    ``X^-1 A_hat X``; ``nu`` round-off radius; ``a`` ``(n,)`` first-order and ``g``
+    ``(n,)`` second-order radius rates; ``h_e`` the largest ``|h|`` of the expansion;
+    ``reach`` the certified ``|h|`` and ``limiting`` the disc that sets it
+    (:func:`_safe_reaches`).
     """
 
     lam: float
     mu: NDArray
-    x: NDArray
     b: NDArray
-    centre: NDArray
     nu: float
     a: NDArray
     g: NDArray
@@ -194,7 +188,7 @@ class _Sample:
     def discs(self, h: float) -> tuple[NDArray, NDArray]:
         """Centres and radii of the discs at ``lambda = lam + h``."""
         ah = abs(h)
-        return self.centre + h * np.diag(self.b), self.nu + ah * self.a + ah * ah * self.g
+        return self.mu + h * np.diag(self.b), self.nu + ah * self.a + ah * ah * self.g
 
 
 def _eig(h: NDArray, vectors: bool = True) -> tuple[NDArray, NDArray | None]:
@@ -268,22 +262,10 @@ def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) 
     g = f_rows + f_rows.max() / 3.0
     e_norm = float(np.abs(e).sum(axis=1).max())
     h_e = _NEUMANN / e_norm if e_norm > 0.0 else math.inf
-    # (1) beyond the window, (2) too close to the real axis to be significant, or
-    # (3) a real-centred disc disjoint from every other disc.
-    h1 = _quad_reach(g, abd + a_near, mu.real - kmax - nu)
-    k2 = 1.0 + tol
-    h2 = _quad_reach(k2 * g, k2 * (a_near + abd), tol * am - np.abs(mu.imag) - k2 * nu)
-    h3m = _quad_reach(
-        g[:, None] + g[None, :],
-        np.abs(bd[:, None] - bd[None, :]) + a_near[:, None] + a_near[None, :],
-        np.abs(dc) - 2.0 * nu,
-    )
-    np.fill_diagonal(h3m, np.inf)
-    h3 = np.where(mu.imag == 0.0, h3m.min(axis=1), -np.inf)
-    safe = np.maximum(np.maximum(h1, h2), h3)
+    sample = _Sample(lam, mu, b, nu, a_near, g, h_e, 0.0)
+    safe = _safe_reaches(sample, tol, kmax)
     worst = int(np.argmin(safe))
-    reach = min(h_e, float(safe[worst]))
-    return _Sample(lam, mu, x, b, mu, nu, a_near, g, h_e, reach, worst)
+    return replace(sample, reach=min(h_e, float(safe[worst])), limiting=worst)
 
 
 #: A sample whose reach is below this share of the stride is retried with the
@@ -393,36 +375,41 @@ def _pair_reach(
     return best
 
 
-def _reach(s: _Sample, tol: float, kmax: float, exempt: NDArray | None = None) -> float:
-    """Largest ``|h|`` over which every disc of ``s`` is safe (module docstring).
+def _safe_reaches(s: _Sample, tol: float, kmax: float, exempt: NDArray | None = None) -> NDArray:
+    """Per disc of ``s``, the largest ``|h|`` over which it is safe, ``(n,)``.
 
-    With ``exempt`` (indices of a pair) those discs need not be safe, but their union
-    must stay disjoint from every other disc.
+    A disc is safe when (1) it lies beyond the trust window, or (2) it cannot hold a
+    significant eigenvalue (``|Im z| <= tol |z|`` for every ``z`` in it, since ``|Im z|
+    <= |Im c| + d`` and ``|z| >= |c| - d`` for a disc of centre ``c`` and radius ``d``),
+    or (3) it is real-centred and disjoint from every other disc. The discs of ``exempt``
+    (indices of a pair) need not be safe, but must stay disjoint from all the others.
     """
-    c = s.centre
-    bd = np.abs(np.diag(s.b))
-    # (1) The disc lies beyond the trust window.
+    c = s.mu
+    bdiag = np.diag(s.b)
+    bd = np.abs(bdiag)
     h1 = _quad_reach(s.g, bd + s.a, c.real - kmax - s.nu)
-    # (2) It cannot hold a significant eigenvalue: |Im z| <= tol |z| for every z in it,
-    # since |Im z| <= |Im c| + d and |z| >= |c| - d for a disc of centre c, radius d.
     k2 = 1.0 + tol
     h2 = _quad_reach(k2 * s.g, k2 * (s.a + bd), tol * np.abs(c) - np.abs(c.imag) - k2 * s.nu)
-    # (3) A real-centred disc disjoint from every other disc.
-    db = np.abs(np.diag(s.b)[:, None] - np.diag(s.b)[None, :])
-    gap = np.abs(c[:, None] - c[None, :]) - 2.0 * s.nu
-    h3m = _quad_reach(s.g[:, None] + s.g[None, :], db + s.a[:, None] + s.a[None, :], gap)
+    h3m = _quad_reach(
+        s.g[:, None] + s.g[None, :],
+        np.abs(bdiag[:, None] - bdiag[None, :]) + s.a[:, None] + s.a[None, :],
+        np.abs(c[:, None] - c[None, :]) - 2.0 * s.nu,
+    )
     np.fill_diagonal(h3m, np.inf)
-    real = np.abs(c.imag) <= 1e-14 * np.abs(c)
+    real = c.imag == 0.0
     if exempt is None:
-        h3 = np.where(real, h3m.min(axis=1), -np.inf)
-        safe = np.maximum(np.maximum(h1, h2), h3)
-    else:
-        ex = np.zeros(c.size, dtype=bool)
-        ex[exempt] = True
-        h3m[np.ix_(ex, ex)] = np.inf
-        iso = h3m.min(axis=1)
-        safe = np.where(ex, iso, np.maximum(np.maximum(h1, h2), np.where(real, iso, -np.inf)))
-    return float(min(s.h_e, safe.min()))
+        return np.maximum(np.maximum(h1, h2), np.where(real, h3m.min(axis=1), -np.inf))
+    ex = np.zeros(c.size, dtype=bool)
+    ex[exempt] = True
+    h3m[np.ix_(ex, ex)] = np.inf
+    iso = h3m.min(axis=1)
+    return np.where(ex, iso, np.maximum(np.maximum(h1, h2), np.where(real, iso, -np.inf)))
+
+
+def _reach(s: _Sample, tol: float, kmax: float, exempt: NDArray) -> float:
+    """Largest ``|h|`` over which every disc of ``s`` is safe, the pair ``exempt`` apart
+    (:func:`_safe_reaches`)."""
+    return float(min(s.h_e, _safe_reaches(s, tol, kmax, exempt).min()))
 
 
 def _pair(s: _Sample, tol: float, kmax: float) -> NDArray | None:
@@ -502,12 +489,9 @@ class _Search:
         self.diag = np.diag(kappa)
 
     def sample(self, lam: float) -> _Sample | None:
-        return self.samples([lam])[0]
-
-    def samples(self, lams: list[float]) -> list[_Sample | None]:
-        """Expansions at ``lams``."""
-        self.evaluations += len(lams)
-        return [_expand(self.diag, self.a_hat, float(lam), self.tol, self.kmax) for lam in lams]
+        """The expansion at ``lam`` (:func:`_expand`)."""
+        self.evaluations += 1
+        return _expand(self.diag, self.a_hat, float(lam), self.tol, self.kmax)
 
     def members(
         self, ref: _Sample, pair: NDArray, lam: float, vectors: bool = False
@@ -629,77 +613,74 @@ def coalescence_boundary(
             upper = islands[0][0]
         gap = upper - cert
         if sig is not None:
-            # Divide the gap below the significant sample into equal parts.
-            lams = [cert + gap * (j + 1) / (_SIG_BATCH + 1) for j in range(_SIG_BATCH)]
+            lam = cert + 0.5 * gap  # bisect the gap below the significant sample
         elif islands:
             # Fill the gap below the first island with strides of the last reach; where
             # that has collapsed (a pair nearing significance) bisect it, which probes
             # across.
-            fill = cert + (
+            lam = cert + (
                 0.5 * gap if fill_step < _COLLAPSE * 10.0 * gap else min(fill_step, 0.5 * gap)
             )
-            lams = [fill]
         else:
-            lams = sorted({min(cert + step * (1.0 + 1.6 * j), lam_max) for j in range(_BATCH)})
-            if trend is not None and trend > lams[-1]:
+            lam = min(cert + step, lam_max)
+            if trend is not None and trend > lam:
                 # The reach shrinks linearly towards a point (a pair nearing significance,
                 # or an exceptional point): probe just beyond it.
-                lams = [min(trend, lam_max)]
+                lam = min(trend, lam_max)
             trend = None
-        if lams[0] <= cert * (1.0 + 1e-15):
+        if lam <= cert * (1.0 + 1e-15):
             if sig is None:
                 return not_found(False)
             return _finish(srch, sig, cert, lam_max, natural, certified=False)
-        for lam, s in zip(lams, srch.samples(lams), strict=True):
-            if s is None:
-                # An exceptional point at this very sample: try nearer ones.
-                step = 0.5 * (lam - cert)
-                break
-            pair = _pair(s, tol, kmax)
-            if pair is not None:
-                r_p = _reach(s, tol, kmax, pair) if pair.size == 2 else 0.0
-                sig = (s, pair, max(r_p, 0.0))
-                anchor = s.lam - max(r_p, 0.0)
-                track = [(s.lam, s.mu[pair])] if pair.size == 2 else []
-                islands = [iv for iv in islands if iv[0] < lam]
-                break
-            r = max(s.reach, 0.0)
-            if sig is not None and track:
-                # Below a significant sample: discs that exempt the pair (tracked by
-                # continuity) extend the range where only the pair can be significant.
-                near = _nearest(track, lam)
-                idx = _pick_pair(s.mu, near)
-                r_e = _reach(s, tol, kmax, idx)
-                if lam + r_e >= anchor and r_e > r:
-                    anchor = min(anchor, lam - r_e)
-                    track.append((lam, s.mu[idx]))
-                    if anchor <= cert:
-                        continue
-            if r < _COLLAPSE * step and s.limiting >= 0:
-                # The discs collapse (a pair near an exceptional point): keep the pair
-                # as a Schur block.
-                i = s.limiting
-                gaps = np.abs(s.mu - s.mu[i])
-                gaps[i] = np.inf
-                pair_idx = np.array([i, int(np.argmin(gaps))])
-                srch.evaluations += 1
-                r = max(r, _pair_reach(srch.diag, srch.a_hat, lam, tol, kmax, pair_idx))
-            if sig is None and last is not None and r < 0.7 * last[1] and lam > last[0]:
-                zero = lam + r * (lam - last[0]) / (last[1] - r)
-                trend = zero + max(r, 1e-9 * zero)
-            last = (lam, r)
-            fill_step = max(r, 1e-12 * lam)
-            if lam - r <= cert:
-                cert = max(cert, lam + r)
-                while islands and islands[0][0] <= cert:
-                    cert = max(cert, islands.pop(0)[1])
-            else:
-                islands.append((lam - r, lam + r))
-                islands.sort()
-            # The probing stride never shrinks: where the reach collapses (a pair nearing
-            # significance) the next probe lands beyond it, and the gap left below is
-            # filled (and bisected) from the certified side.
-            step = max(r, step)
+        s = srch.sample(lam)
+        if s is None:
+            # An exceptional point at this very sample: try nearer ones.
+            step = 0.5 * (lam - cert)
+            continue
+        pair = _pair(s, tol, kmax)
+        if pair is not None:
+            r_p = _reach(s, tol, kmax, pair) if pair.size == 2 else 0.0
+            sig = (s, pair, max(r_p, 0.0))
+            anchor = s.lam - max(r_p, 0.0)
+            track = [(s.lam, s.mu[pair])] if pair.size == 2 else []
+            islands = [iv for iv in islands if iv[0] < lam]
+            continue
+        r = max(s.reach, 0.0)
+        if sig is not None and track:
+            # Below a significant sample: discs that exempt the pair (tracked by
+            # continuity) extend the range where only the pair can be significant.
+            idx = _pick_pair(s.mu, _nearest(track, lam))
+            r_e = _reach(s, tol, kmax, idx)
+            if lam + r_e >= anchor and r_e > r:
+                anchor = min(anchor, lam - r_e)
+                track.append((lam, s.mu[idx]))
+                if anchor <= cert:
+                    continue
+        if r < _COLLAPSE * step and s.limiting >= 0:
+            # The discs collapse (a pair near an exceptional point): keep the pair as a
+            # Schur block.
+            i = s.limiting
+            gaps = np.abs(s.mu - s.mu[i])
+            gaps[i] = np.inf
+            pair_idx = np.array([i, int(np.argmin(gaps))])
+            srch.evaluations += 1
+            r = max(r, _pair_reach(srch.diag, srch.a_hat, lam, tol, kmax, pair_idx))
+        if sig is None and last is not None and r < 0.7 * last[1] and lam > last[0]:
+            zero = lam + r * (lam - last[0]) / (last[1] - r)
+            trend = zero + max(r, 1e-9 * zero)
+        last = (lam, r)
+        fill_step = max(r, 1e-12 * lam)
+        if lam - r <= cert:
+            cert = max(cert, lam + r)
+            while islands and islands[0][0] <= cert:
+                cert = max(cert, islands.pop(0)[1])
+        else:
+            islands.append((lam - r, lam + r))
+            islands.sort()
+        # The probing stride never shrinks: where the reach collapses (a pair nearing
+        # significance) the next probe lands beyond it, and the gap left below is filled
+        # (and bisected) from the certified side.
+        step = max(r, step)
 
 
 def _nearest(track: list[tuple[float, NDArray]], lam: float) -> NDArray:

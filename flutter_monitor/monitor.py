@@ -318,12 +318,9 @@ class FlutterMonitor:
             )
             prob = self.reduced.online_problem(zone_q, extra)
             kappa, kappa_f, kappa_trust = prob.kappa, prob.kappa_f, prob.kappa_max
-            a_hat = prob.phi_f.T @ self.reduced.a_hat @ prob.phi_f
-            k_w = prob.k_w
-            a_w = prob.phi_w.T @ self.reduced.a_hat @ prob.phi_w
+            a_hat, k_w, a_w = prob.a_f, prob.k_w, prob.a_w
             g_hat = self._reduced_g_hat(prob.phi_f, float(c.mach)) if damped else None
             g_w = self._reduced_g_hat(prob.phi_w, float(c.mach)) if damped else None
-            natural_f = prob.natural_f
 
             def names(js: list[int]) -> NDArray:
                 coef = np.tensordot(prob.modes[:, js].T, self._basis_sines, axes=1)
@@ -339,7 +336,6 @@ class FlutterMonitor:
                 g_hat = g_w = modal_aero_damping(
                     model, fa.modes, float(c.mach), cfg.aero.speed_of_sound_m_s, cfg.aero.beta
                 )
-            natural_f = None
             shapes = fa.natural_shapes
 
             def names(js: list[int]) -> NDArray:
@@ -368,7 +364,6 @@ class FlutterMonitor:
                 result = fa.flutter
             mu = np.sort(np.linalg.eigvals(k_w + lam_now * a_w))[:N_REPORTED]
             freqs = model.omega_ref * np.sqrt(mu.astype(complex)).real / (2 * np.pi)
-        del natural_f
         if not result.certified:
             warnings.append(
                 "the flutter search could not certify that no earlier onset exists "

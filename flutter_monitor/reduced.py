@@ -50,12 +50,13 @@ from .analysis import (
     krylov_vectors,
     m_orthonormalize,
     natural_modes,
+    thermal_buckling_factor,
 )
 from .config import ConfigError, FlutterConfig
 from .envelope import Envelope
 from .flutter import FlutterResult, coalescence_boundary
 from .model import PanelModel
-from .thermal import LinearField, TemperatureField
+from .thermal import LinearField, TemperatureField, UniformField
 
 __all__ = [
     "Certificate",
@@ -122,10 +123,11 @@ class Certificate:
 class OnlineProblem:
     """The reduced modal problems at one temperature field.
 
-    ``kappa`` ``(r,)`` natural kappa; ``flutter``: Ritz kappa ``(2m,)``, vectors ``(r,
-    2m)`` and natural coordinates ``(m, 2m)`` of the flutter basis, trust window
-    ``kappa_max``; ``freq``: stiffness ``(2p, 2p)`` and vectors ``(r, 2p)`` of the
-    frequency basis (``p = max(m, 6)``); ``modes`` ``(r, r)`` natural modes.
+    ``kappa`` ``(r,)`` natural kappa; ``modes`` ``(r, r)`` natural modes; flutter basis:
+    Ritz kappa ``kappa_f`` ``(2m,)``, vectors ``phi_f`` ``(r, 2m)``, natural coordinates
+    ``natural_f`` ``(m, 2m)``, piston-theory matrix ``a_f`` ``(2m, 2m)`` in lambda units
+    and trust window ``kappa_max``; frequency basis (``p = max(m, 6)``): stiffness
+    ``k_w`` ``(2p, 2p)``, vectors ``phi_w`` ``(r, 2p)`` and piston-theory matrix ``a_w``.
     """
 
     kappa: NDArray
@@ -134,8 +136,10 @@ class OnlineProblem:
     phi_f: NDArray
     natural_f: NDArray
     kappa_max: float
+    a_f: NDArray
     k_w: NDArray
     phi_w: NDArray
+    a_w: NDArray
 
 
 @dataclass(frozen=True)
@@ -191,24 +195,26 @@ class ReducedModel:
         krylov = (modes.T @ (self.a_hat @ modes[:, :p])) / kappa[:, None]
         kappa_f, wf = _ritz_enriched(kappa, krylov[:, :m], m)
         kappa_w, ww = _ritz_enriched(kappa, krylov, p)
+        phi_f, phi_w = modes @ wf, modes @ ww
         return OnlineProblem(
             kappa,
             modes,
             kappa_f,
-            modes @ wf,
+            phi_f,
             wf[:m],
             float(kappa[m - 1]),
+            phi_f.T @ self.a_hat @ phi_f,
             np.diag(kappa_w),
-            modes @ ww,
+            phi_w,
+            phi_w.T @ self.a_hat @ phi_w,
         )
 
     def flutter(self, prob: OnlineProblem, cfg: FlutterConfig) -> FlutterResult:
         """Certified coalescence search (:func:`~flutter_monitor.flutter.coalescence_boundary`)
         in the flutter basis of ``prob``."""
-        a_f = prob.phi_f.T @ self.a_hat @ prob.phi_f
         return coalescence_boundary(
             prob.kappa_f,
-            a_f,
+            prob.a_f,
             cfg.lambda_max,
             cfg.imag_tolerance,
             kappa_max=prob.kappa_max,
@@ -373,9 +379,6 @@ def _unbuckled_envelope(model: PanelModel, env: Envelope) -> Envelope:
     factor at a unit rise gives it)."""
     if model.config.thermal.inplane_edges == "free":
         return env
-    from .analysis import thermal_buckling_factor
-    from .thermal import UniformField
-
     t_ref = model.config.stress_free_temperature_c
     mu = thermal_buckling_factor(model, UniformField(t_ref + 1.0))
     if not math.isfinite(mu):

@@ -99,8 +99,8 @@ def report_values(report: Any) -> dict[str, Any]:
     """
     c = report.condition
     modes = report.coalescing_modes
-    waves = getattr(report, "coalescing_half_waves", None)
-    cert = getattr(report, "certificate", None)
+    waves = report.coalescing_half_waves
+    cert = report.certificate
     out = {
         "mach": c.mach,
         "dynamic_pressure_pa": c.dynamic_pressure_pa,
@@ -117,7 +117,7 @@ def report_values(report: Any) -> dict[str, Any]:
         "coalescing_half_waves": (
             "none" if waves is None else " ".join(f"({m},{n})" for m, n in waves)
         ),
-        "search_certified": getattr(report, "search_certified", True),
+        "search_certified": report.search_certified,
         "thermal_buckling_factor": report.thermal_buckling_factor,
         "extrapolated": report.extrapolated,
         "compute_time_s": report.compute_time_s,
