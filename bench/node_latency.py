@@ -46,7 +46,7 @@ Q0, DQ = 1.0e6, 1.0
 
 def _node_cmd() -> list[str]:
     exe = Path(sys.executable).with_name("flutter_monitor_node")
-    return [str(exe)] if exe.exists() else [sys.executable, "-m", "flutter_monitor.node"]
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", "flutter_monitor.ros.node"]
 
 
 def _rss_kib(pid: int) -> int | None:

@@ -1,6 +1,6 @@
 """How many panels one process sustains at 100 Hz per panel, and its RSS per panel (JSON).
 
-A child process runs ``n`` :class:`~flutter_monitor.node.FlutterMonitorNode` s on one
+A child process runs ``n`` :class:`~flutter_monitor.ros.node.FlutterMonitorNode` s on one
 single-threaded executor (as ``flutter-monitor node --config A --config B ...`` does),
 each in its namespace ``/p<i>``, all on the default panel (one precompute, then a deep
 copy of the engine per extra panel, so that each panel holds its own model in memory).
@@ -68,9 +68,9 @@ def child() -> int:
     import scipy.linalg  # noqa: F401 - load scipy's OpenBLAS so that it is limited too
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
-    from flutter_monitor.config import load_config
-    from flutter_monitor.monitor import FlutterMonitor
-    from flutter_monitor.node import FlutterMonitorNode, limit_blas_threads
+    from flutter_monitor.core.config import load_config
+    from flutter_monitor.core.monitor import FlutterMonitor
+    from flutter_monitor.ros.node import FlutterMonitorNode, limit_blas_threads
 
     limit_blas_threads(1)
     config = load_config(CONFIG)

@@ -21,12 +21,12 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from flutter_monitor.analysis import flutter_analysis, natural_modes  # noqa: E402
-from flutter_monitor.config import MeshConfig, load_config  # noqa: E402
-from flutter_monitor.model import PanelModel  # noqa: E402
-from flutter_monitor.monitor import FlightCondition, FlutterMonitor  # noqa: E402
-from flutter_monitor.robust_report import SCATTER  # noqa: E402
-from flutter_monitor.thermal import LinearField  # noqa: E402
+from flutter_monitor.core.analysis import flutter_analysis, natural_modes  # noqa: E402
+from flutter_monitor.core.config import MeshConfig, load_config  # noqa: E402
+from flutter_monitor.core.model import PanelModel  # noqa: E402
+from flutter_monitor.core.monitor import FlightCondition, FlutterMonitor  # noqa: E402
+from flutter_monitor.core.thermal import LinearField  # noqa: E402
+from flutter_monitor.validation.robust_report import SCATTER  # noqa: E402
 
 CONFIG = ROOT / "config" / "flutter_monitor.yaml"
 
@@ -161,7 +161,7 @@ def memory(n: int) -> dict:
         "import sys, time, resource, json, tracemalloc\n"
         f"sys.path.insert(0, {str(ROOT)!r})\n"
         "from bench.run_bench import _panel\n"
-        "from flutter_monitor.monitor import FlutterMonitor\n"
+        "from flutter_monitor.core.monitor import FlutterMonitor\n"
         "r0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
         "tracemalloc.start()\n"
         f"t = time.perf_counter(); FlutterMonitor(_panel({n})); dt = time.perf_counter() - t\n"
@@ -254,7 +254,7 @@ def robust(n: int, n_updates: int) -> dict:
 
 
 def _single_threaded() -> int:
-    from flutter_monitor.node import limit_blas_threads
+    from flutter_monitor.ros.node import limit_blas_threads
 
     return limit_blas_threads(1)
 

@@ -18,13 +18,15 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
+from . import _compat
+
 if TYPE_CHECKING:  # the names are loaded on first use (see __getattr__)
-    from .analysis import FlutterAnalysis, flutter_analysis, natural_modes
-    from .config import ConfigError, MonitorConfig, PanelConfig, load_config
-    from .flutter import FlutterResult
-    from .model import PanelModel
-    from .monitor import FlightCondition, FlutterMonitor, MonitorReport, Status
-    from .thermal import ColumnField, LinearField, UniformField
+    from .core.analysis import FlutterAnalysis, flutter_analysis, natural_modes
+    from .core.config import ConfigError, MonitorConfig, PanelConfig, load_config
+    from .core.flutter import FlutterResult
+    from .core.model import PanelModel
+    from .core.monitor import FlightCondition, FlutterMonitor, MonitorReport, Status
+    from .core.thermal import ColumnField, LinearField, UniformField
 
 #: Public name -> the submodule that defines it. Loaded lazily (PEP 562), so that
 #: ``import flutter_monitor.entry`` stays cheap and can install the signal handlers
@@ -48,12 +50,14 @@ _EXPORTS = {
     "UniformField": "thermal",
 }
 
+_compat.install()  # the pre-0.2 flat module paths, with a DeprecationWarning
+
 
 def __getattr__(name: str) -> Any:
     module = _EXPORTS.get(name)
     if module is None:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    value = getattr(importlib.import_module(f".core.{module}", __name__), name)
     globals()[name] = value
     return value
 

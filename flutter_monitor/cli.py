@@ -22,14 +22,14 @@ log = logging.getLogger(__name__)
 
 
 def _analyze(args: argparse.Namespace) -> int:
-    from .analysis import SingularPanelError, beta_of_mach, flutter_analysis
-    from .boundary import UnsupportedPanelError
-    from .config import ConfigError, load_config
-    from .margin import flight_margins
-    from .materials import MaterialRangeError
-    from .model import PanelModel
-    from .modeshape import half_waves
-    from .thermal import LinearField
+    from .core.analysis import SingularPanelError, beta_of_mach, flutter_analysis
+    from .core.boundary import UnsupportedPanelError
+    from .core.config import ConfigError, load_config
+    from .core.margin import flight_margins
+    from .core.materials import MaterialRangeError
+    from .core.model import PanelModel
+    from .core.modeshape import half_waves
+    from .core.thermal import LinearField
 
     try:
         cfg = load_config(args.config).panel
@@ -106,7 +106,7 @@ def _analyze(args: argparse.Namespace) -> int:
         )
         return 2
     if args.plot and "monte_carlo" in out:
-        from .plots import plot_robust_histogram
+        from .validation.plots import plot_robust_histogram
 
         mc = out.pop("_mc")
         plot_robust_histogram(
@@ -118,7 +118,7 @@ def _analyze(args: argparse.Namespace) -> int:
         )
         out["plot"] = str(args.plot)
     elif args.plot:
-        from .plots import plot_loci
+        from .validation.plots import plot_loci
 
         plot_loci(fa, args.plot, title=f"{args.config}  T_LE={t_le:g} °C, T_TE={t_te:g} °C")
         out["plot"] = str(args.plot)
@@ -186,8 +186,8 @@ def _robust(
     beta: float,
 ) -> int:
     """The robust lower bound (reduced engine, as the monitor) and the Monte Carlo check."""
-    from .config import ConfigError
-    from .monitor import FlightCondition, FlutterMonitor
+    from .core.config import ConfigError
+    from .core.monitor import FlightCondition, FlutterMonitor
 
     try:
         mon = FlutterMonitor(cfg)  # type: ignore[arg-type]
@@ -225,8 +225,8 @@ def _robust(
         )
     out["uncertainty"] = sec
     if args.samples:
-        from .montecarlo import monte_carlo
-        from .thermal import LinearField
+        from .core.montecarlo import monte_carlo
+        from .core.thermal import LinearField
 
         mc = monte_carlo(mon.config, LinearField(t_le, t_te), beta, args.samples, args.seed)
         bound = rep.critical_dynamic_pressure_lower_bound_pa
@@ -309,16 +309,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``flutter-monitor`` console script."""
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "node":
-        from .node import main as node_main
+        from .ros.node import main as node_main
 
         return node_main(argv[1:])
     if argv and argv[0] == "run":
-        from .replay import run_main
+        from .ros.replay import run_main
 
         return run_main(argv[1:])
     if argv and argv[0] == "bag":
         try:
-            from .bag import bag_main
+            from .ros.bag import bag_main
         except ImportError as exc:
             if getattr(exc, "name", "") and exc.name.split(".")[0] == "rosbags":
                 print(
@@ -337,7 +337,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command == "analyze":
         return _analyze(args)
     if args.command == "reproduce":
-        from .reproduce import reproduce_main
+        from .validation.reproduce import reproduce_main
 
         return reproduce_main(args.out, fast=args.fast)
     return 2

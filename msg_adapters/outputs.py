@@ -93,7 +93,7 @@ def key_values(values: Mapping[str, Any]) -> list[KeyValue]:
 
 
 def report_values(report: Any) -> dict[str, Any]:
-    """The diagnostic key/values of a :class:`~flutter_monitor.monitor.MonitorReport`.
+    """The diagnostic key/values of a :class:`~flutter_monitor.core.monitor.MonitorReport`.
 
     Units are in the key names: Pa, °C (``_c``), s, Hz.
     """

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from flutter_monitor.config import PanelConfig, load_config
+from flutter_monitor.core.config import PanelConfig, load_config
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_YAML = ROOT / "config" / "flutter_monitor.yaml"

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from flutter_monitor.config import MeshConfig, PanelConfig, PlateConfig
-from flutter_monitor.materials import PlyMaterial
+from flutter_monitor.core.config import MeshConfig, PanelConfig, PlateConfig
+from flutter_monitor.core.materials import PlyMaterial
 
 
 def isotropic_panel(

@@ -3,7 +3,7 @@
 ``random_panel(seed)`` for ``seed in range(N_PANELS)`` gives a reproducible
 ``(PanelConfig, TemperatureField, description)``; :func:`random_panel_spec` also
 returns the category labels the generator chose (checked against the configs
-themselves in ``tests/test_random_panels.py``).
+themselves in ``tests/core/test_random_panels.py``).
 
 Categories are cycled with pairwise coprime periods, so that over 60 seeds each
 one appears several times and they are combined in many ways:
@@ -32,10 +32,10 @@ from functools import cache
 
 import numpy as np
 
-from flutter_monitor.config import ConfigError, MeshConfig, PanelConfig, PlateConfig
-from flutter_monitor.laminate import layup_matrices
-from flutter_monitor.materials import PlyMaterial
-from flutter_monitor.thermal import LinearField, TemperatureField, UniformField
+from flutter_monitor.core.config import ConfigError, MeshConfig, PanelConfig, PlateConfig
+from flutter_monitor.core.laminate import layup_matrices
+from flutter_monitor.core.materials import PlyMaterial
+from flutter_monitor.core.thermal import LinearField, TemperatureField, UniformField
 
 __all__ = [
     "ACCEPTED_BOUNDARIES",

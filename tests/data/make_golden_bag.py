@@ -4,7 +4,7 @@
 
 writes ``golden_flight/input`` (a rosbag2 MCAP bag of the four inputs, written with
 ``rosbags``' own serializer) and ``golden_flight/expected`` (what ``flutter-monitor bag``
-made of it with ``golden_flight/config.yaml``). ``tests/test_bag.py`` evaluates the input
+made of it with ``golden_flight/config.yaml``). ``tests/ros/test_bag.py`` evaluates the input
 again and compares with the expected outputs; rerun this script only when a change of the
 outputs is intended, and say why in the commit.
 
@@ -28,8 +28,8 @@ sys.path.insert(0, str(HERE.parents[1]))  # the repo: flutter_monitor
 
 from bag_util import write_bag  # noqa: E402
 
-from flutter_monitor.bag import evaluate_bag  # noqa: E402
-from flutter_monitor.config import load_config  # noqa: E402
+from flutter_monitor.core.config import load_config  # noqa: E402
+from flutter_monitor.ros.bag import evaluate_bag  # noqa: E402
 
 GOLDEN = HERE / "golden_flight"
 CONFIG = GOLDEN / "config.yaml"

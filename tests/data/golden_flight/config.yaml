@@ -1,6 +1,6 @@
 # Golden-bag configuration: the default panel of config/flutter_monitor.yaml (copied, so
 # that the golden outputs do not move when the default changes), with a 0.5 s input
-# timeout and /diagnostics period. Used by tests/data/make_golden_bag.py and tests/test_bag.py.
+# timeout and /diagnostics period. Used by tests/data/make_golden_bag.py and tests/ros/test_bag.py.
 flutter_monitor:
   ros__parameters:
     plate:

@@ -1,0 +1,540 @@
+"""Online flutter monitor: one flight condition in, margin and frequencies out.
+
+Offline (:meth:`FlutterMonitor.from_config`): assemble the finite-element
+operators (:mod:`flutter_monitor.core.model`) and the reduced basis
+(:mod:`flutter_monitor.core.reduced`).
+
+Online (:meth:`FlutterMonitor.update`), for Mach ``M``, dynamic pressure
+``q`` and leading/trailing-edge temperatures (Eq 13):
+
+1. evaluate the ply stiffness at the column-edge temperatures (Eq 12) and
+   combine the precomputed zone stiffnesses (Eq 10-11);
+2. solve the reduced structural eigenproblem (natural frequencies);
+3. search the undamped coalescence boundary ``lambda_cr`` (Eq 31) with the
+   certified search of :mod:`flutter_monitor.core.flutter` in the flutter basis that
+   the offline certification chose for the panel (:mod:`flutter_monitor.core.reduced`),
+   or with damping on the growth-rate boundary (Eq 17-18);
+4. report ``q_cr = lambda_cr beta D_ref / (2 a^3)``, the margin
+   ``q_cr / q - 1``, the equivalent-airspeed margin ``sqrt(q_cr / q) - 1``
+   and the aeroelastic frequencies at the current ``lambda = 2 q a^3 /
+   (beta D_ref)`` (Eq 32);
+5. with an ``uncertainty`` section, the robust lower bound on ``q_cr`` under structural
+   scatter (:mod:`flutter_monitor.core.robust`) and ``margin_lower_bound``.
+
+Nothing raises out of :meth:`~FlutterMonitor.update` for bad flight data: the
+report's status is ``error`` with the reasons, and no margin is claimed.
+Each update starts from scratch, so a result never depends on the history.
+"""
+
+from __future__ import annotations
+
+import enum
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .analysis import (
+    SingularPanelError,
+    aero_damping_factor,
+    beta_of_mach,
+    flutter_analysis,
+    modal_aero_damping,
+    thermal_buckling_factor,
+)
+from .config import MonitorConfig, PanelConfig, load_config
+from .flutter import FlutterResult, damped_boundary, damped_eigenvalues
+from .laminate import reduced_stiffness
+from .margin import Q_MIN_PA, flight_margins
+from .materials import MaterialRangeError
+from .model import PanelModel
+from .modeshape import dominant_half_waves, sine_coefficients
+from .modeshape import half_waves as mode_half_waves
+from .reduced import Certificate, ReducedModel, build_certified_model
+from .robust import RobustBound, RobustPieces, build_pieces, robust_bound
+from .thermal import LinearField, TemperatureField
+
+__all__ = ["FlightCondition", "FlutterMonitor", "MonitorReport", "Status"]
+
+log = logging.getLogger(__name__)
+
+#: Below this Mach number piston theory is outside its usual range (warning).
+LOW_MACH_WARNING = 1.6
+#: Dynamic pressures above this are rejected as absurd [Pa] (about 100 atm).
+Q_MAX_PA = 1.0e7
+#: Mach numbers above this are rejected as absurd.
+MACH_MAX = 30.0
+#: Number of frequencies reported.
+N_REPORTED = 6
+
+
+class Status(str, enum.Enum):
+    """Outcome of one update."""
+
+    OK = "ok"
+    WARN = "warn"
+    ERROR = "error"
+
+
+@dataclass(frozen=True)
+class FlightCondition:
+    """One flight condition: Mach [-], dynamic pressure [Pa], edge temperatures [°C]."""
+
+    mach: float
+    dynamic_pressure_pa: float
+    t_leading_c: float
+    t_trailing_c: float
+
+
+@dataclass(frozen=True)
+class MonitorReport:
+    """Result of one :meth:`FlutterMonitor.update`.
+
+    ``valid`` is True when the margin numbers may be used (status ``ok`` or
+    ``warn`` and a finite margin); otherwise ``reasons`` says why. With status
+    ``error`` because flutter is predicted (``q >= q_cr``) the numbers are still
+    given, with a negative margin.
+
+    Attributes
+    ----------
+    margin : ``q_cr / q - 1`` [-] (a lower bound when ``flutter_found`` is False)
+    eas_margin : ``sqrt(q_cr / q) - 1`` [-], the equivalent-airspeed margin
+    critical_dynamic_pressure_pa : ``q_cr`` [Pa]
+    lambda_now, lambda_cr, kappa_cr : nondimensional pressure now, at onset, and
+        the coalescence frequency (Eq 32)
+    frequencies_hz : aeroelastic frequencies at the current condition, ``(6,)`` [Hz]
+    natural_frequencies_hz : structural frequencies at the current temperatures [Hz]
+    damping_ratios : modal damping ratios at the current condition (damping on), else None
+    coalescing_modes : natural mode numbers (1-based, ascending) of the pair that
+        coalesces at onset
+    coalescing_half_waves : dominant half-wave numbers ``((m, n), (m, n))`` of those two
+        natural modes (along the flow, across it)
+    search_certified : the onset search's Gershgorin certificate holds
+    certificate : the reduced model's certificate against the full path (``None`` for
+        ``solver="full"``)
+    thermal_buckling_factor : load factor on the thermal in-plane forces to buckling
+        (``inf`` with stress-free expansion)
+    flutter_found : False when no onset lies below ``flutter.lambda_max``
+    extrapolated : a temperature lies outside the material table
+    compute_time_s : wall time of the update [s]
+    critical_dynamic_pressure_lower_bound_pa : the robust lower bound on ``q_cr`` [Pa]
+        at ``uncertainty.probability`` (``nan`` when not configured or not vouched for)
+    margin_lower_bound : ``q_cr,lower / q - 1`` [-]
+    robust : the bound's details (sensitivities, design point), ``None`` when the
+        ``uncertainty`` section is not configured
+    """
+
+    status: Status
+    reasons: tuple[str, ...]
+    condition: FlightCondition
+    margin: float = math.nan
+    eas_margin: float = math.nan
+    critical_dynamic_pressure_pa: float = math.nan
+    lambda_now: float = math.nan
+    lambda_cr: float = math.nan
+    kappa_cr: float = math.nan
+    frequencies_hz: NDArray = field(default_factory=lambda: np.full(N_REPORTED, np.nan))
+    natural_frequencies_hz: NDArray = field(default_factory=lambda: np.full(N_REPORTED, np.nan))
+    damping_ratios: NDArray | None = None
+    coalescing_modes: tuple[int, int] | None = None
+    coalescing_half_waves: tuple[tuple[int, int], tuple[int, int]] | None = None
+    search_certified: bool = True
+    certificate: Certificate | None = None
+    thermal_buckling_factor: float = math.inf
+    flutter_found: bool = False
+    extrapolated: bool = False
+    compute_time_s: float = 0.0
+    critical_dynamic_pressure_lower_bound_pa: float = math.nan
+    margin_lower_bound: float = math.nan
+    robust: RobustBound | None = None
+
+    @property
+    def valid(self) -> bool:
+        """True when the margin numbers are usable (no error, finite margin)."""
+        return self.status is not Status.ERROR and math.isfinite(self.margin)
+
+
+def _check_condition(c: FlightCondition) -> list[str]:
+    """Reasons why ``c`` cannot be evaluated (empty when usable)."""
+    bad: list[str] = []
+    vals = {
+        "mach": c.mach,
+        "dynamic_pressure_pa": c.dynamic_pressure_pa,
+        "t_leading_c": c.t_leading_c,
+        "t_trailing_c": c.t_trailing_c,
+    }
+    for name, v in vals.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
+            bad.append(f"{name} {v!r} is not a number")
+        elif not math.isfinite(float(v)):
+            bad.append(f"{name} {v!r} is not finite")
+    if bad:
+        return bad
+    if c.mach <= 1.0:
+        bad.append(f"mach {c.mach:.6g} <= 1: piston theory is supersonic only")
+    elif c.mach > MACH_MAX:
+        bad.append(f"mach {c.mach:.6g} exceeds {MACH_MAX:g}: not a flight condition")
+    if c.dynamic_pressure_pa < 0.0:
+        bad.append(f"dynamic_pressure_pa {c.dynamic_pressure_pa:.6g} is negative")
+    elif c.dynamic_pressure_pa > Q_MAX_PA:
+        bad.append(f"dynamic_pressure_pa {c.dynamic_pressure_pa:.6g} exceeds {Q_MAX_PA:.3g} Pa")
+    for name in ("t_leading_c", "t_trailing_c"):
+        if vals[name] < -273.15:
+            bad.append(f"{name} {vals[name]:.6g} °C is below absolute zero")
+    return bad
+
+
+class FlutterMonitor:
+    """The online engine. Build once (offline), then call :meth:`update` per condition.
+
+    Parameters
+    ----------
+    config : the panel configuration
+    solver : ``"reduced"`` (default, fast) or ``"full"`` (full-order reference)
+    """
+
+    def __init__(self, config: PanelConfig, solver: str = "reduced") -> None:
+        if solver not in ("reduced", "full"):
+            raise ValueError(f"solver {solver!r} must be 'reduced' or 'full'")
+        t0 = time.perf_counter()
+        self.config = config
+        self.solver = solver
+        self.model = PanelModel(config)
+        self.reduced: ReducedModel | None = None
+        self.certificate: Certificate | None = None
+        self.robust_pieces: RobustPieces | None = None
+        if solver == "reduced":
+            extra = None if config.thermal.inplane_edges == "free" else self._prestress
+            self.reduced, self.certificate = build_certified_model(self.model, extra)
+            if config.uncertainty.enabled:
+                self.robust_pieces = build_pieces(self.model, self.reduced)
+        self._s = np.arange(self.model.mesh.nx + 1) / self.model.mesh.nx
+        # Sine coefficients are linear in the mode: those of the basis name any mode online.
+        self._basis_sines = (
+            None if self.reduced is None else sine_coefficients(self.model, self.reduced.basis)
+        )
+        self.precompute_time_s = time.perf_counter() - t0
+        log.info("flutter monitor (%s) precomputed in %.3f s", solver, self.precompute_time_s)
+        if self.certificate is not None:
+            log.info("online engine %s", self.certificate.summary())
+
+    @classmethod
+    def from_config(
+        cls, config: MonitorConfig | PanelConfig, solver: str = "reduced"
+    ) -> FlutterMonitor:
+        """Build from a loaded configuration."""
+        panel = config.panel if isinstance(config, MonitorConfig) else config
+        return cls(panel, solver)
+
+    @classmethod
+    def from_yaml(cls, path: str | Path, solver: str = "reduced") -> FlutterMonitor:
+        """Load a ROS-parameters YAML file and build (offline precompute)."""
+        return cls(load_config(path).panel, solver)
+
+    # ------------------------------------------------------------------ online
+    def update(
+        self, condition: FlightCondition, field: TemperatureField | None = None
+    ) -> MonitorReport:
+        """Evaluate one flight condition; never raises for bad flight data.
+
+        ``field`` optionally replaces the linear leading-to-trailing field (Eq 13) by
+        another distribution, e.g. a :class:`~flutter_monitor.core.thermal.ColumnField`
+        given per element column (the edge temperatures of ``condition`` are then
+        only validated).
+        """
+        t0 = time.perf_counter()
+        bad = _check_condition(condition)
+        if field is not None and not bad:
+            lo, hi = field.extremes(self.model.mesh.nx)
+            if not (math.isfinite(lo) and math.isfinite(hi)) or lo < -273.15:
+                bad.append(f"temperature field spans {lo:.6g} to {hi:.6g} °C: not physical")
+        if bad:
+            return MonitorReport(
+                Status.ERROR, tuple(bad), condition, compute_time_s=time.perf_counter() - t0
+            )
+        try:
+            report = self._evaluate(condition, field)
+        except (
+            MaterialRangeError,
+            SingularPanelError,
+            np.linalg.LinAlgError,
+            FloatingPointError,
+            ValueError,
+        ) as exc:
+            report = MonitorReport(Status.ERROR, (str(exc),), condition)
+        return _with_time(report, time.perf_counter() - t0)
+
+    def _evaluate(self, c: FlightCondition, field: TemperatureField | None) -> MonitorReport:
+        """The pipeline: properties -> modal problem -> boundary -> frequencies -> report."""
+        cfg = self.config
+        model = self.model
+        warnings: list[str] = []
+        if c.mach < LOW_MACH_WARNING:
+            warnings.append(
+                f"mach {c.mach:.3g} < {LOW_MACH_WARNING}: piston theory is outside its usual range"
+            )
+        # 1. Properties at the nx + 1 column boundaries (Eq 12-13); zones share them.
+        if field is None:
+            t_le, t_te = float(c.t_leading_c), float(c.t_trailing_c)
+            field_: TemperatureField = LinearField(t_le, t_te)
+            props = model.material.properties(t_le + (t_te - t_le) * self._s)
+            to_zones = _station_zones
+        else:
+            field_ = field
+            props = model.material.properties(field.column_edges(model.mesh.nx))
+            to_zones = _same_zones
+        zone_q = to_zones(reduced_stiffness(props))
+        extrapolated = bool(np.any(props.extrapolated))
+        if extrapolated:
+            warnings.append(
+                f"temperature outside the material table ({model.material.t_min_c:g} to "
+                f"{model.material.t_max_c:g} °C): properties extrapolated"
+            )
+        if self.certificate is not None and not self._in_envelope(field_):
+            env = self.certificate.envelope
+            warnings.append(
+                f"temperatures outside the certified envelope ({env.t_min_c:g} to "
+                f"{env.t_max_c:g} °C, gradient <= {env.gradient_max_c:g} °C): the online "
+                "error is not certified there"
+            )
+        beta = beta_of_mach(float(c.mach), cfg.aero.beta)
+        lam_now = model.lambda_from_q(float(c.dynamic_pressure_pa), beta)
+
+        mu_buckle = (
+            math.inf
+            if cfg.thermal.inplane_edges == "free"
+            else thermal_buckling_factor(model, field_)
+        )
+        if mu_buckle <= 1.0:
+            return MonitorReport(
+                Status.ERROR,
+                (
+                    f"thermally buckled (buckling factor {mu_buckle:.3g} <= 1): linear flutter "
+                    "result invalid",
+                ),
+                c,
+                lambda_now=lam_now,
+                thermal_buckling_factor=mu_buckle,
+                extrapolated=extrapolated,
+                certificate=self.certificate,
+            )
+
+        # 2. The modal problem, reduced or full.
+        damped = cfg.damping.enabled and cfg.damping.aerodynamic
+        if self.reduced is not None:
+            extra = (
+                None
+                if cfg.thermal.inplane_edges == "free"
+                else self._prestress(field_, self.reduced.basis)
+            )
+            prob = self.reduced.online_problem(zone_q, extra)
+            kappa, kappa_f, kappa_trust = prob.kappa, prob.kappa_f, prob.kappa_max
+            a_hat, k_w, a_w = prob.a_f, prob.k_w, prob.a_w
+            g_hat = self._reduced_g_hat(prob.phi_f, float(c.mach)) if damped else None
+            g_w = self._reduced_g_hat(prob.phi_w, float(c.mach)) if damped else None
+
+            def names(js: list[int]) -> NDArray:
+                coef = np.tensordot(prob.modes[:, js].T, self._basis_sines, axes=1)
+                return dominant_half_waves(coef)
+
+        else:
+            fa = flutter_analysis(model, field_)
+            kappa, kappa_f, a_hat = fa.kappa, fa.kappa_basis, fa.a_hat
+            k_w, a_w = np.diag(kappa_f), a_hat
+            kappa_trust = float(fa.kappa[-1])
+            g_hat = g_w = None
+            if damped:
+                g_hat = g_w = modal_aero_damping(
+                    model, fa.modes, float(c.mach), cfg.aero.speed_of_sound_m_s, cfg.aero.beta
+                )
+            shapes = fa.natural_shapes
+
+            def names(js: list[int]) -> NDArray:
+                return mode_half_waves(model, shapes[:, js])  # type: ignore[index]
+
+        natural = model.omega_ref * np.sqrt(np.maximum(kappa[:N_REPORTED], 0.0)) / (2 * np.pi)
+
+        # 3. The boundary, and 4. the frequencies at the current condition.
+        damping_ratios = None
+        if cfg.damping.enabled:
+            zeta = cfg.damping.structural_ratio
+            g = np.zeros_like(a_hat) if g_hat is None else g_hat
+            result = damped_boundary(
+                kappa_f, a_hat, g, zeta, cfg.flutter.lambda_max, kappa_max=kappa_trust
+            )
+            gw = np.zeros_like(a_w) if g_w is None else g_w
+            s = damped_eigenvalues(k_w, a_w, gw, zeta, lam_now)
+            s = s[s.imag >= 0]
+            s = s[np.argsort(s.imag)][:N_REPORTED]
+            freqs = model.omega_ref * s.imag / (2 * np.pi)
+            damping_ratios = -s.real / np.maximum(np.abs(s), 1e-300)
+        else:
+            if self.reduced is not None:
+                result = self.reduced.flutter(prob, cfg.flutter)
+            else:
+                result = fa.flutter
+            mu = np.sort(np.linalg.eigvals(k_w + lam_now * a_w))[:N_REPORTED]
+            freqs = model.omega_ref * np.sqrt(mu.astype(complex)).real / (2 * np.pi)
+        if not result.certified:
+            warnings.append(
+                "the flutter search could not certify that no earlier onset exists "
+                f"(after {result.evaluations} eigenproblems): lambda_cr is not vouched for"
+            )
+        robust = None
+        if cfg.uncertainty.enabled:
+            if self.reduced is None or self.robust_pieces is None:
+                warnings.append("the robust lower bound needs the reduced engine (solver 'full')")
+            else:
+                robust = robust_bound(
+                    model,
+                    self.reduced,
+                    self.robust_pieces,
+                    prob,
+                    result,
+                    props,
+                    to_zones,
+                    beta,
+                    cfg.uncertainty,
+                    cfg.flutter,
+                )
+                if not robust.available:
+                    warnings.append(f"robust lower bound not available: {robust.reason}")
+        waves = None
+        if result.found and result.modes is not None:
+            hw = names([j - 1 for j in result.modes])
+            waves = ((int(hw[0, 0]), int(hw[0, 1])), (int(hw[1, 0]), int(hw[1, 1])))
+        return self._report(
+            c,
+            result,
+            lam_now,
+            beta,
+            freqs,
+            natural,
+            damping_ratios,
+            mu_buckle,
+            extrapolated,
+            warnings,
+            waves,
+            robust,
+        )
+
+    def _in_envelope(self, field_: TemperatureField) -> bool:
+        assert self.certificate is not None
+        env = self.certificate.envelope
+        if isinstance(field_, LinearField):
+            return env.contains(field_.t_leading_c, field_.t_trailing_c)
+        t = field_.column_edges(self.model.mesh.nx)
+        return env.contains(float(t.min()), float(t.max())) and env.contains(
+            float(t.max()), float(t.min())
+        )
+
+    def _prestress(self, field_: TemperatureField, basis: NDArray) -> NDArray:
+        """Reduced geometric stiffness of the thermal in-plane forces, in kappa units."""
+        kg = self.model.geometric_stiffness(self.model.thermal_inplane_forces(field_))
+        return (basis.T @ (kg @ basis)) / self.model.omega_ref**2
+
+    def _reduced_g_hat(self, phi: NDArray, mach: float) -> NDArray:
+        assert self.reduced is not None
+        cfg, model = self.config, self.model
+        factor = aero_damping_factor(mach, cfg.aero.speed_of_sound_m_s, cfg.aero.beta)
+        ca = phi.T @ self.reduced.c_aero @ phi
+        return (model.d_ref / model.length_m**3) * factor * ca / model.omega_ref
+
+    def _report(
+        self,
+        c: FlightCondition,
+        result: FlutterResult,
+        lam_now: float,
+        beta: float,
+        freqs: NDArray,
+        natural: NDArray,
+        damping: NDArray | None,
+        mu_buckle: float,
+        extrapolated: bool,
+        warnings: list[str],
+        half_waves: tuple[tuple[int, int], tuple[int, int]] | None = None,
+        robust: RobustBound | None = None,
+    ) -> MonitorReport:
+        q = float(c.dynamic_pressure_pa)
+        reasons = list(warnings)
+        fm = flight_margins(self.model, result, q, beta)
+        q_low = margin_low = math.nan
+        if robust is not None and robust.available:
+            q_low = robust.q_lower_pa
+            margin_low = q_low / q - 1.0 if q >= Q_MIN_PA else math.nan
+            if robust.mode_switch:
+                reasons.append(
+                    f"the onset pair switches within the scatter: modes {result.modes} -> "
+                    f"{robust.design_modes} at the design point"
+                )
+            if margin_low < 0.0 and not fm.flutter:
+                warnings.append(
+                    f"q = {q:.6g} Pa is above the lower bound q_cr,lower = {q_low:.6g} Pa "
+                    f"(probability {self.config.uncertainty.probability:g})"
+                )
+                reasons.append(warnings[-1])
+        if not result.found:
+            reasons.append(
+                f"no flutter below lambda = {result.lambda_max:g}; q_cr and the margin are "
+                "lower bounds"
+            )
+        status = Status.WARN if warnings else Status.OK
+        if not math.isfinite(fm.margin):
+            status = Status.WARN
+            reasons.append(f"dynamic pressure {q:.3g} Pa < {Q_MIN_PA:g} Pa: no flow, no margin")
+        if fm.flutter:
+            status = Status.ERROR
+            reasons.insert(
+                0, f"flutter: q = {q:.6g} Pa >= q_cr = {fm.critical_dynamic_pressure_pa:.6g} Pa"
+            )
+        elif fm.beyond_search:
+            # The flight condition lies beyond the searched range: stability is unknown.
+            status = Status.WARN
+            reasons.insert(
+                0,
+                f"lambda = {lam_now:.6g} is above the searched flutter.lambda_max = "
+                f"{result.lambda_max:g}: stability unknown there (raise flutter.lambda_max)",
+            )
+        return MonitorReport(
+            status,
+            tuple(reasons),
+            c,
+            margin=float(fm.margin),
+            eas_margin=float(fm.eas_margin),
+            critical_dynamic_pressure_pa=float(fm.critical_dynamic_pressure_pa),
+            lambda_now=float(lam_now),
+            lambda_cr=float(result.lambda_cr),
+            kappa_cr=float(result.kappa_cr),
+            frequencies_hz=np.asarray(freqs, dtype=float),
+            natural_frequencies_hz=np.asarray(natural, dtype=float),
+            damping_ratios=None if damping is None else np.asarray(damping, dtype=float),
+            coalescing_modes=result.modes,
+            coalescing_half_waves=half_waves,
+            search_certified=bool(result.certified),
+            certificate=self.certificate,
+            thermal_buckling_factor=float(mu_buckle),
+            flutter_found=bool(result.found),
+            extrapolated=extrapolated,
+            critical_dynamic_pressure_lower_bound_pa=float(q_low),
+            margin_lower_bound=float(margin_low),
+            robust=robust,
+        )
+
+
+def _same_zones(q: NDArray) -> NDArray:
+    """Zone values given per column edge already, ``(4, nx, 2)``."""
+    return q
+
+
+def _station_zones(q_stations: NDArray) -> NDArray:
+    """``(4, nx + 1)`` station values to ``(4, nx, 2)`` left/right column-edge values."""
+    return np.stack([q_stations[:, :-1], q_stations[:, 1:]], axis=-1)
+
+
+def _with_time(r: MonitorReport, dt: float) -> MonitorReport:
+    object.__setattr__(r, "compute_time_s", dt)
+    return r

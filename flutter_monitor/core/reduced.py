@@ -1,0 +1,500 @@
+"""Offline reduced model of the online engine, certified against the full path.
+
+The basis ``V`` (``n_free x r``, M-orthonormal) spans the lowest structural
+modes of the full model at training fields of the envelope
+(:class:`~flutter_monitor.core.envelope.Envelope`), with two Krylov blocks ``(K^-1
+A)^j Phi`` of the lowest modes that carry the aerodynamic coupling to all
+higher modes. A proper orthogonal decomposition (in the M inner product)
+keeps the directions that carry the snapshots.
+
+Every operator is projected once (paper Eq 10-11, 16-19):
+
+* stiffness per temperature zone and material component, divided by
+  ``omega_ref^2`` so that it is in ``kappa`` units: ``(nx * 2 * 4, r * r)``;
+* piston-theory matrix in ``lambda`` units: ``rho t a V^T A V``;
+* aerodynamic damping ``V^T C_a V`` [m²].
+
+Online, the reduced stiffness is one matrix-vector product with the zone
+coefficients ``Q_p(T)``; its lowest ``m = flutter_modes`` modes, enriched with
+``K^-1 A Phi_m``, form the flutter basis, and ``kappa_m`` is its trust window.
+
+**Certification** (:func:`build_certified_model`). The full path
+(:func:`~flutter_monitor.core.analysis.flutter_analysis`) is run at the envelope's
+validation fields (corners, centre and seeded random uniform and gradient fields).
+``m`` starts two modes above the highest natural mode that takes part in any of
+those onsets, and the basis grows until, on every validation field, the reduced
+onset is found exactly where the full one is, ``lambda_cr`` agrees within
+``reduced.lambda_rtol`` and the first six natural frequencies within
+``reduced.frequency_rtol``. The worst errors are the model's
+:class:`Certificate`. If ``reduced.max_size`` is reached first,
+:class:`CertificationError` says why.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+from scipy.linalg.lapack import dsygvd as _dsygvd
+
+from .analysis import (
+    FlutterAnalysis,
+    SingularPanelError,
+    effective_stiffness,
+    flutter_analysis,
+    krylov_vectors,
+    m_orthonormalize,
+    natural_modes,
+    uniform_buckling_temperature,
+)
+from .config import ConfigError, FlutterConfig
+from .envelope import Envelope
+from .flutter import FlutterResult, coalescence_boundary
+from .model import PanelModel
+from .thermal import LinearField, TemperatureField
+
+__all__ = [
+    "Certificate",
+    "CertificationError",
+    "ReducedModel",
+    "build_certified_model",
+    "build_reduced_model",
+]
+
+log = logging.getLogger(__name__)
+
+#: Natural frequencies compared by the certification (and reported by the monitor).
+N_CERTIFIED_FREQUENCIES = 6
+#: With restrained in-plane edges the envelope stops at this share of the uniform
+#: buckling temperature rise (near buckling the lowest frequency tends to zero).
+BUCKLING_SHARE = 0.9
+
+
+class CertificationError(ConfigError):
+    """The reduced model cannot meet its accuracy targets within ``reduced.max_size``
+    (a configuration error: the message names the parameter and what to change)."""
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """Worst agreement of the reduced path with the full path on the validation fields.
+
+    Attributes
+    ----------
+    lambda_rel_error : worst ``|lambda_cr,reduced / lambda_cr,full - 1|`` [-]
+    frequency_rel_error : worst relative error of the first six natural frequencies [-]
+    lambda_rtol, frequency_rtol : the targets met
+    fields : number of validation fields; ``onsets``: how many of them flutter
+    flutter_modes : ``m``, modes of the online flutter basis (size ``2 m``)
+    basis_size : ``r``, size of the reduced basis
+    envelope : the certified temperature envelope
+    worst_field : the validation field with the worst ``lambda_cr`` error
+    """
+
+    lambda_rel_error: float
+    frequency_rel_error: float
+    lambda_rtol: float
+    frequency_rtol: float
+    fields: int
+    onsets: int
+    flutter_modes: int
+    basis_size: int
+    envelope: Envelope
+    worst_field: str
+
+    def summary(self) -> str:
+        """One line for logs and diagnostics."""
+        return (
+            f"certified on {self.fields} fields in {self.envelope.t_min_c:g}..."
+            f"{self.envelope.t_max_c:g} °C (gradient <= {self.envelope.gradient_max_c:g} °C): "
+            f"lambda_cr within {self.lambda_rel_error:.2e} (target {self.lambda_rtol:g}), "
+            f"frequencies within {self.frequency_rel_error:.2e} (target "
+            f"{self.frequency_rtol:g}); basis {self.basis_size}, flutter modes "
+            f"{self.flutter_modes}"
+        )
+
+
+@dataclass(frozen=True)
+class OnlineProblem:
+    """The reduced modal problems at one temperature field.
+
+    ``kappa`` ``(r,)`` natural kappa; ``modes`` ``(r, r)`` natural modes; flutter basis:
+    Ritz kappa ``kappa_f`` ``(2m,)``, vectors ``phi_f`` ``(r, 2m)``, natural coordinates
+    ``natural_f`` ``(m, 2m)``, piston-theory matrix ``a_f`` ``(2m, 2m)`` in lambda units
+    and trust window ``kappa_max``; frequency basis (``p = max(m, 6)``): stiffness
+    ``k_w`` ``(2p, 2p)``, vectors ``phi_w`` ``(r, 2p)`` and piston-theory matrix ``a_w``.
+    """
+
+    kappa: NDArray
+    modes: NDArray
+    kappa_f: NDArray
+    phi_f: NDArray
+    natural_f: NDArray
+    kappa_max: float
+    a_f: NDArray
+    k_w: NDArray
+    phi_w: NDArray
+    a_w: NDArray
+
+
+@dataclass(frozen=True)
+class ReducedModel:
+    """Projected operators of a :class:`PanelModel` on an M-orthonormal basis.
+
+    Attributes
+    ----------
+    basis : ``(n_free, r)`` M-orthonormal basis vectors
+    k_zone : ``(nx * 2 * 4, r * r)`` zone/component stiffness in kappa units per Pa
+    a_hat : ``(r, r)`` piston-theory matrix in lambda units
+    c_aero : ``(r, r)`` aerodynamic damping ``V^T C_a V`` [m²]
+    flutter_modes : ``m``, modes of the online flutter basis
+    """
+
+    basis: NDArray
+    k_zone: NDArray
+    a_hat: NDArray
+    c_aero: NDArray
+    flutter_modes: int
+
+    @property
+    def size(self) -> int:
+        return int(self.basis.shape[1])
+
+    def stiffness(self, zone_q: NDArray) -> NDArray:
+        """Reduced stiffness in kappa units for zone stiffnesses ``(4, nx, 2)`` [Pa]."""
+        coef = np.ascontiguousarray(np.transpose(zone_q, (1, 2, 0))).ravel()
+        r = self.size
+        return (coef @ self.k_zone).reshape(r, r)
+
+    def online_problem(self, zone_q: NDArray, extra: NDArray | None = None) -> OnlineProblem:
+        """Online step: reduced natural modes, flutter basis and frequency basis.
+
+        Both bases are the lowest modes ``Phi_m`` of the reduced stiffness (plus
+        ``extra``, e.g. geometric stiffness, in kappa units) enriched with ``K^-1 A
+        Phi_m``, by one generalised symmetric eigensolve each, in the modal coordinates
+        of the reduced stiffness (``K = diag(kappa)``, reduced mass the identity).
+
+        Raises :class:`~flutter_monitor.core.analysis.SingularPanelError` if the reduced
+        stiffness is not positive definite.
+        """
+        kr = self.stiffness(zone_q)
+        if extra is not None:
+            kr = kr + extra
+        kappa, modes = np.linalg.eigh(kr)
+        if kappa[0] <= 1e-8 * abs(kappa[-1]):
+            raise SingularPanelError(
+                f"reduced stiffness not positive definite (lowest kappa {kappa[0]:.3g})"
+            )
+        m = self.flutter_modes
+        p = max(m, N_CERTIFIED_FREQUENCIES)
+        krylov = (modes.T @ (self.a_hat @ modes[:, :p])) / kappa[:, None]
+        kappa_f, wf = _ritz_enriched(kappa, krylov[:, :m], m)
+        kappa_w, ww = _ritz_enriched(kappa, krylov, p)
+        phi_f, phi_w = modes @ wf, modes @ ww
+        return OnlineProblem(
+            kappa,
+            modes,
+            kappa_f,
+            phi_f,
+            wf[:m],
+            float(kappa[m - 1]),
+            phi_f.T @ self.a_hat @ phi_f,
+            np.diag(kappa_w),
+            phi_w,
+            phi_w.T @ self.a_hat @ phi_w,
+        )
+
+    def flutter(self, prob: OnlineProblem, cfg: FlutterConfig) -> FlutterResult:
+        """Certified coalescence search (:func:`~flutter_monitor.core.flutter.coalescence_boundary`)
+        in the flutter basis of ``prob``."""
+        return coalescence_boundary(
+            prob.kappa_f,
+            prob.a_f,
+            cfg.lambda_max,
+            cfg.imag_tolerance,
+            kappa_max=prob.kappa_max,
+            natural=prob.natural_f,
+        )
+
+
+def _ritz_enriched(kappa: NDArray, krylov: NDArray, m: int) -> tuple[NDArray, NDArray]:
+    """Rayleigh-Ritz on ``[e_1..e_m, krylov]`` in modal coordinates (``K = diag(kappa)``).
+
+    ``krylov`` is ``(r, m)``. Returns Ritz values ``(2m,)`` and vectors ``(r, 2m)`` that
+    are orthonormal and K-diagonal (one generalised symmetric eigensolve).
+    """
+    r = krylov.shape[0]
+    w = np.zeros((r, 2 * m))
+    w[:m, :m] = np.eye(m)
+    w[m:, m:] = krylov[m:]  # part orthogonal to e_1..e_m
+    k = (w.T * kappa) @ w
+    g = w.T @ w
+    vals, psi, info = _dsygvd(k, g, overwrite_a=1, overwrite_b=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"dsygvd failed (info={info})")
+    return vals, w @ psi
+
+
+def snapshots(
+    model: PanelModel, envelope: Envelope, snapshot_modes: int, krylov_modes: int
+) -> tuple[NDArray, NDArray]:
+    """Snapshots at each training field of ``envelope``: the lowest ``snapshot_modes``
+    structural modes (with thermal prestress where the panel is restrained and not
+    buckled) and two Krylov blocks ``(K^-1 A)^j Phi`` of the lowest ``krylov_modes``.
+
+    Returns ``(protected, rest)``: the lowest ``max(krylov_modes, 6)`` modes of every
+    field, which the basis keeps exactly, and the other snapshots, ``(n_free, k)`` each.
+    """
+    keep, rest = [], []
+    prestressed = model.config.thermal.inplane_edges != "free"
+    n_keep = max(krylov_modes, N_CERTIFIED_FREQUENCIES)
+    for field in envelope.training_fields():
+        try:
+            if not prestressed:
+                raise SingularPanelError("no prestress")
+            k = effective_stiffness(model, field)
+            _, modes = natural_modes(model, field, snapshot_modes, prestress=True)
+        except SingularPanelError:
+            k = model.stiffness(field)
+            _, modes = natural_modes(model, field, snapshot_modes, prestress=False)
+        lu = spla.splu(k.tocsc())
+        rest += krylov_vectors(lu, model.aero, modes[:, :krylov_modes], 2)[1:]
+        keep.append(modes[:, :n_keep])
+        rest.append(modes[:, n_keep:])
+    return np.hstack(keep), np.hstack(rest)
+
+
+class _Pod:
+    """Basis of any size from snapshots: the protected ones exactly (M-orthonormalised),
+    then the dominant POD directions of the rest, M-orthogonal to them."""
+
+    def __init__(self, model: PanelModel, protected: NDArray, rest: NDArray) -> None:
+        mass = model.mass
+        self.q = m_orthonormalize(mass, protected, drop=1e-12)
+        r = rest - self.q @ (self.q.T @ (mass @ rest))
+        norms = np.sqrt(np.maximum(np.einsum("ij,ij->j", r, mass @ r), 0.0))
+        r = r[:, norms > 1e-8 * max(norms.max(), 1e-300)]
+        if r.shape[1] == 0:
+            self.v = np.zeros((protected.shape[0], 0))
+            self.u = np.zeros((0, 0))
+            return
+        self.v = m_orthonormalize(mass, r, drop=1e-12)
+        self.v = self.v - self.q @ (self.q.T @ (mass @ self.v))
+        self.v = m_orthonormalize(mass, self.v, drop=1e-12)
+        nr = np.sqrt(np.einsum("ij,ij->j", r, mass @ r))
+        coeff = self.v.T @ (mass @ (r / nr))
+        self.u, _, _ = np.linalg.svd(coeff, full_matrices=False)
+
+    def basis(self, size: int) -> NDArray:
+        """The protected vectors and the dominant others, ``size`` in all (at least the
+        protected ones), M-orthonormal."""
+        extra = max(size - self.q.shape[1], 0)
+        if extra == 0 or self.v.shape[1] == 0:
+            return self.q
+        return np.hstack([self.q, self.v @ self.u[:, :extra]])
+
+
+def project(model: PanelModel, v: NDArray, flutter_modes: int) -> ReducedModel:
+    """Project every operator of ``model`` on the M-orthonormal basis ``v`` (offline)."""
+    r = v.shape[1]
+    if r < 2 * max(flutter_modes, N_CERTIFIED_FREQUENCIES) + 2:
+        raise CertificationError(
+            f"reduced.max_size: a basis of {r} vectors is too small for {flutter_modes} "
+            "flutter modes; allowed: at least "
+            f"{2 * max(flutter_modes, N_CERTIFIED_FREQUENCIES) + 2}"
+        )
+    kz = model.projected_zone_stiffness(v) / model.omega_ref**2  # (nx, 2, 4, r, r)
+    kz = 0.5 * (kz + np.swapaxes(kz, -1, -2))
+    a_hat = model.rho_t * model.length_m * (v.T @ (model.aero @ v))
+    c_aero = v.T @ (model.aero_damping @ v)
+    return ReducedModel(v, kz.reshape(-1, r * r), a_hat, c_aero, int(flutter_modes))
+
+
+def build_reduced_model(
+    model: PanelModel,
+    envelope: Envelope | None = None,
+    flutter_modes: int = 4,
+    snapshot_modes: int = 12,
+    size: int = 24,
+) -> ReducedModel:
+    """Snapshot (:func:`snapshots`), compress (POD, at most ``size`` vectors) and project
+    (:func:`project`), offline, on ``envelope`` (default: the panel's)."""
+    env = model.config.envelope if envelope is None else envelope
+    keep, rest = snapshots(model, env, snapshot_modes, flutter_modes)
+    return project(model, _Pod(model, keep, rest).basis(size), flutter_modes)
+
+
+def _describe(field: TemperatureField) -> str:
+    if isinstance(field, LinearField):
+        return f"T_LE={field.t_leading_c:.6g} °C, T_TE={field.t_trailing_c:.6g} °C"
+    return repr(field)
+
+
+def _errors(
+    red: ReducedModel,
+    model: PanelModel,
+    refs: list[tuple[TemperatureField, FlutterAnalysis]],
+    extra: Callable[[TemperatureField], NDArray | None],
+) -> tuple[float, float, str, str]:
+    """Worst lambda and frequency errors, the worst field, and the first failure reason."""
+    cfg = model.config.flutter
+    lam_err, f_err, worst, why = 0.0, 0.0, "", ""
+    n = N_CERTIFIED_FREQUENCIES
+    for field, fa in refs:
+        try:
+            prob = red.online_problem(model.zone_q(field), extra(field))
+        except (SingularPanelError, np.linalg.LinAlgError) as exc:
+            why = why or f"at {_describe(field)} the reduced model fails ({exc})"
+            return math.inf, math.inf, _describe(field), why
+        res = red.flutter(prob, cfg)
+        ref = fa.flutter
+        fe = float(np.max(np.abs(np.sqrt(prob.kappa[:n] / fa.kappa[:n]) - 1.0)))
+        f_err = max(f_err, fe)
+        if not res.certified or res.found != ref.found:
+            if not res.certified:
+                text = "the reduced search cannot certify its onset"
+            elif res.found:
+                text = "the reduced path finds an onset that the full path does not"
+            else:
+                text = "the reduced path misses the full path's onset"
+            why = why or f"at {_describe(field)} {text}"
+            lam_err = math.inf
+            worst = _describe(field)
+            continue
+        if ref.found:
+            e = abs(res.lambda_cr / ref.lambda_cr - 1.0)
+            if e > lam_err:
+                lam_err, worst = e, _describe(field)
+    return lam_err, f_err, worst, why
+
+
+def _unbuckled_envelope(model: PanelModel, env: Envelope) -> Envelope:
+    """With restrained in-plane edges, cap the envelope below the uniform buckling
+    temperature (:func:`~flutter_monitor.core.analysis.uniform_buckling_temperature`: the
+    prestress is affine in a uniform temperature rise)."""
+    if model.config.thermal.inplane_edges == "free":
+        return env
+    t_ref = model.config.stress_free_temperature_c
+    t_buckle = uniform_buckling_temperature(model)
+    if not math.isfinite(t_buckle):
+        return env
+    t_max = min(env.t_max_c, t_ref + BUCKLING_SHARE * (t_buckle - t_ref))
+    if t_max <= env.t_min_c:
+        return env
+    log.info("envelope capped at %.4g °C, below the uniform buckling temperature", t_max)
+    return Envelope(env.t_min_c, t_max, min(env.gradient_max_c, t_max - env.t_min_c))
+
+
+def build_certified_model(
+    model: PanelModel,
+    extra: Callable[[TemperatureField, NDArray], NDArray | None] | None = None,
+) -> tuple[ReducedModel, Certificate]:
+    """Build the online reduced model and certify it on the envelope (module docstring).
+
+    ``extra(field, basis)`` gives an optional extra reduced stiffness in kappa units on
+    ``basis`` (the geometric stiffness of thermal prestress), as the monitor adds it.
+
+    Raises :class:`CertificationError` when the targets cannot be met within
+    ``reduced.max_size``.
+    """
+    cfg = model.config.reduced
+    env = _unbuckled_envelope(model, model.config.envelope)
+    fields = env.validation_fields(cfg.validation_fields)
+    refs = []
+    for f in fields:
+        try:
+            refs.append((f, flutter_analysis(model, f)))
+        except SingularPanelError:
+            continue  # thermally buckled there: the monitor reports ERROR, no margin
+    if not refs:
+        raise CertificationError(
+            f"reduced.t_min_c: {env.t_min_c!r}: every validation field of the envelope "
+            f"{env.t_min_c:g}..{env.t_max_c:g} °C is thermally buckled; allowed: an envelope "
+            "below the buckling temperature"
+        )
+    for f, fa in refs:
+        if not fa.flutter.certified:
+            raise CertificationError(
+                f"flutter.lambda_max: {model.config.flutter.lambda_max!r}: the full path's "
+                f"search cannot certify its result at {_describe(f)}; allowed: a smaller "
+                "flutter.lambda_max or a narrower envelope (reduced.t_min_c, t_max_c)"
+            )
+    onsets = [fa.flutter for _, fa in refs if fa.flutter.found]
+    involved = max((max(r.modes or (2,)) for r in onsets), default=2)
+    m = cfg.flutter_modes if cfg.flutter_modes > 0 else max(4, involved + 1)
+    size = 3 * m + 12
+    last = ""
+    pod: _Pod | None = None
+    krylov_modes = 0
+    snap_modes = 0
+    max_snap = min(model.n_free - 2, cfg.max_size)  # modes per training field
+    while True:
+        if size > cfg.max_size:
+            last = last or f"{m} flutter modes need a basis of at least {size} vectors"
+            raise CertificationError(
+                f"reduced.max_size: {cfg.max_size!r} is too small to certify the online "
+                f"engine against the full path ({last}); allowed: a larger reduced.max_size "
+                "(at most 240), a narrower envelope (reduced.t_min_c, t_max_c, "
+                "gradient_max_c), or monitor.solver: full"
+            )
+        if pod is None or m > krylov_modes:
+            krylov_modes = m + 4
+            snap_modes = max(cfg.snapshot_modes, m + 8, snap_modes)
+            keep, rest = snapshots(model, env, snap_modes, krylov_modes)
+            pod = _Pod(model, keep, rest)
+        basis = pod.basis(size)
+        while basis.shape[1] < size and snap_modes < max_snap:
+            # The snapshots span fewer directions than asked (e.g. a material that does not
+            # depend on temperature gives the same modes at every field): more modes.
+            snap_modes = min(2 * snap_modes, max_snap)
+            keep, rest = snapshots(model, env, snap_modes, krylov_modes)
+            pod = _Pod(model, keep, rest)
+            basis = pod.basis(size)
+        if basis.shape[1] < 2 * max(m, N_CERTIFIED_FREQUENCIES) + 2:
+            raise CertificationError(
+                f"reduced.snapshot_modes: {snap_modes!r} modes per field span only "
+                f"{basis.shape[1]} directions, too few for {m} flutter modes ({last}); "
+                "allowed: a panel model with more free dofs (mesh.nx, mesh.ny), or "
+                "monitor.solver: full"
+            )
+        red = project(model, basis, m)
+
+        def extra_r(field: TemperatureField, red: ReducedModel = red) -> NDArray | None:
+            return None if extra is None else extra(field, red.basis)
+
+        lam_err, f_err, worst, why = _errors(red, model, refs, extra_r)
+        ok = lam_err <= cfg.lambda_rtol and f_err <= cfg.frequency_rtol
+        log.info(
+            "reduced model r=%d, m=%d: lambda_cr error %.3g, frequency error %.3g%s",
+            red.size,
+            m,
+            lam_err,
+            f_err,
+            "" if ok else f" ({why or 'above target'})",
+        )
+        if ok:
+            cert = Certificate(
+                lam_err,
+                f_err,
+                cfg.lambda_rtol,
+                cfg.frequency_rtol,
+                len(refs),
+                len(onsets),
+                m,
+                red.size,
+                env,
+                worst,
+            )
+            return red, cert
+        last = why or (
+            f"worst lambda_cr error {lam_err:.3g} (target {cfg.lambda_rtol:g}) at {worst}, "
+            f"frequency error {f_err:.3g} (target {cfg.frequency_rtol:g})"
+        )
+        if cfg.flutter_modes == 0 and (lam_err > cfg.lambda_rtol or why):
+            m += 2
+        size = max(size + 12, 3 * m + 12)

@@ -1,0 +1,363 @@
+"""Robust margin: an online first-order lower bound on ``q_cr`` under structural scatter.
+
+Parameters ``p`` (one-sigma scatter from :class:`~flutter_monitor.core.config.UncertaintyConfig`):
+relative factors on the tabulated ``E1, E2, G12, nu12`` (every table temperature scaled
+together), on the thickness ``t`` and the density ``rho``, and each ply angle
+``theta_k`` [deg] independently.
+
+**Units.** ``lambda`` is kept with the *nominal* ``D_ref`` (and ``omega_ref``): in the
+nominal M-orthonormal basis the perturbed problem is ``(K(p) / omega_ref^2 + lambda
+A_hat) x = kappa s_m x`` with the scalar mass factor ``s_m = (rho t) / (rho t)_0``. A
+scalar mass factor rescales ``kappa`` only and moves no exceptional point, so
+``q_cr = lambda_cr beta D_ref,0 / (2 a^3)`` depends on ``p`` through the stiffness
+alone and ``d ln q_cr / dp = d ln lambda_cr / dp``. The density therefore has no
+effect on the undamped onset (sensitivity exactly 0), and the thickness acts through
+the stiffness only: ``A, B, D`` of the layup scale as ``t, t^2, t^3``, so ``K(s t) =
+s K + (s^2 - s) K_B + (s^3 - s) K_D`` exactly, with the projected pieces ``K_B``
+and ``K_D`` of the coupling and bending blocks (precomputed).
+
+**Sensitivity of the exceptional point.** At ``lambda_cr`` the coalescing pair of
+``H(lambda) = diag(kappa_f) + lambda a_f`` (flutter basis of the reduced model) is a
+Jordan block with right and left null vectors ``x``, ``y`` of ``H - mu_cr I`` (its
+smallest singular vectors). The exceptional point persists where ``y^T (d lambda a_f +
+dp H_p) x = 0``, so ``d lambda_cr / dp = -(y^T H_p x) / (y^T a_f x)`` with ``H_p =
+phi_f^T (dK_r / dp) phi_f``; ``y^T H_p x`` is evaluated as ``(phi_f y)^T (dK_r / dp)
+(phi_f x)``, a contraction with the projected pieces (no new search). ``dK_r / dp`` is
+the zone combination of the nominal pieces with ``dQ / dp`` (moduli, analytic), of
+``K + K_B + 2 K_D`` (``d / d ln t``), and of the projected pieces of ``dG / dtheta_k``
+(ply angles, precomputed).
+
+**Bound.** ``sigma_rel^2 = sum_p (d ln q_cr / dp sigma_p)^2`` and ``q_lin = q_cr (1 -
+z sigma_rel)``, ``z = Phi^-1(probability)``. The design point ``p*`` (most probable
+point at reliability index ``z`` along the gradient) is re-evaluated with the certified
+search on the reduced model, with the stiffness exact in the moduli and the thickness
+and first order in the angles (``dK/dtheta`` at the nominal ``Q``); the bound is the
+lower of ``q_lin`` and ``q_cr(p*)``, which catches a switch of the onset pair along the
+gradient. Only an onset below ``q_lin`` can lower the bound, so that search stops at
+``q_lin``.
+
+Valid for the undamped coalescence boundary with stress-free expansion (the config
+refuses other combinations).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.special import ndtri
+
+from .config import FlutterConfig, UncertaintyConfig
+from .flutter import FlutterResult
+from .laminate import layup_matrices, reduced_stiffness
+from .materials import PlyProperties
+from .model import PanelModel
+from .reduced import OnlineProblem, ReducedModel
+
+__all__ = [
+    "PARAMETERS",
+    "RobustBound",
+    "RobustPieces",
+    "build_pieces",
+    "layup_angle_derivatives",
+    "material_derivatives",
+    "parameter_names",
+    "robust_bound",
+]
+
+#: The scalar parameters (relative factors), in the order of the sensitivity vector;
+#: ply angles follow as ``theta_1 .. theta_n`` [deg].
+PARAMETERS = ("e1", "e2", "g12", "nu12", "thickness", "density")
+
+#: Largest ``sigma_min / sigma_(n-1)`` of ``H - mu_cr I`` for which the null vectors of
+#: the exceptional point are trusted (at the certified onset it is ~1e-14; 0.1 % off in
+#: lambda_cr gives ~1e-3 and more).
+_NULL_RATIO = 1e-7
+#: Largest ``|y^T x|`` (unit vectors; 0 at a Jordan block, about the pair's relative
+#: spread near one) and largest relative spread of the pair at ``lambda_cr``.
+_JORDAN_TOL = 1e-3
+#: Smallest ``|y^T a_f x| / ||a_f||`` (unit x, y) for a trusted derivative.
+_DENOMINATOR_MIN = 1e-8
+
+
+def parameter_names(n_plies: int) -> tuple[str, ...]:
+    """Names of the sensitivity entries: :data:`PARAMETERS`, then ``theta_1`` ..."""
+    return PARAMETERS + tuple(f"theta_{k + 1}" for k in range(n_plies))
+
+
+def layup_angle_derivatives(layup_deg: tuple[float, ...], thickness_m: float) -> NDArray:
+    """``dG_p / dtheta_k`` per degree for every ply ``k``, shape ``(n_plies, 4, 6, 6)``.
+
+    ``G`` is a trigonometric polynomial of degree 4 in each angle: the fourth-order
+    central difference with a step of 1e-2 degree is exact to about 1e-12 relative.
+    """
+    angles = np.asarray(layup_deg, dtype=float)
+    h = 1e-2
+    out = np.zeros((angles.size, 4, 6, 6))
+    for k in range(angles.size):
+
+        def g(d: float, k: int = k) -> NDArray:
+            a = angles.copy()
+            a[k] += d
+            return layup_matrices(a, thickness_m)
+
+        out[k] = (8.0 * (g(h) - g(-h)) - (g(2 * h) - g(-2 * h))) / (12.0 * h)
+    return out
+
+
+def _projected(model: PanelModel, basis: NDArray, layup: NDArray) -> NDArray:
+    """``V^T K_(zone, p)[layup] V / omega_ref^2`` for a layup-like ``(4, 6, 6)``, symmetrised,
+    as ``(nx * 2 * 4, r * r)`` in the zone order of :attr:`ReducedModel.k_zone`."""
+    ke = model.element.zone_stiffness(layup)  # (2, 4, 48, 48)
+    ve = model.element_values(basis)
+    nx, r = model.mesh.nx, basis.shape[1]
+    out = np.zeros((nx, 2, 4, r, r))
+    kv = np.einsum("hpab,ebs->ehpas", ke, ve, optimize=True)
+    per_el = np.einsum("ear,ehpas->ehprs", ve, kv, optimize=True)
+    np.add.at(out, model.mesh.element_ij[:, 0], per_el)
+    out = out / model.omega_ref**2
+    out = 0.5 * (out + np.swapaxes(out, -1, -2))
+    return out.reshape(-1, r * r)
+
+
+@dataclass(frozen=True)
+class RobustPieces:
+    """Offline pieces of the sensitivities, in kappa units per Pa, zone order of ``k_zone``.
+
+    ``k_b``, ``k_d``: ``(Z, r*r)`` projected coupling (``B``) and bending (``D``) parts of
+    the nominal stiffness (``k_b`` is ``None`` for a laminate without coupling);
+    ``k_theta``: ``(n_plies, Z, r*r)`` projected ``dG/dtheta_k`` [per degree]; ``k_sens``:
+    the nominal pieces, ``k_d`` and ``k_b`` stacked, contracted with ``y (x) x`` in one
+    product online.
+    """
+
+    k_b: NDArray | None
+    k_d: NDArray
+    k_theta: NDArray
+    k_sens: NDArray
+
+
+def build_pieces(model: PanelModel, reduced: ReducedModel) -> RobustPieces:
+    """Project the thickness and ply-angle derivative pieces on the reduced basis (offline)."""
+    plate = model.config.plate
+    g = layup_matrices(plate.layup_deg, plate.thickness_m)
+    gb = np.zeros_like(g)
+    gd = np.zeros_like(g)
+    gb[:, :3, 3:] = g[:, :3, 3:]
+    gb[:, 3:, :3] = g[:, 3:, :3]
+    gd[:, 3:, 3:] = g[:, 3:, 3:]
+    v = reduced.basis
+    k_b = _projected(model, v, gb)
+    k_d = _projected(model, v, gd)
+    dg = layup_angle_derivatives(plate.layup_deg, plate.thickness_m)
+    k_theta = np.stack([_projected(model, v, d) for d in dg])
+    if not np.any(gb):
+        return RobustPieces(None, k_d, k_theta, np.vstack([reduced.k_zone, k_d]))
+    return RobustPieces(k_b, k_d, k_theta, np.vstack([reduced.k_zone, k_d, k_b]))
+
+
+def _scaled(props: PlyProperties, f: NDArray) -> PlyProperties:
+    """``props`` with E1, E2, G12, nu12 multiplied by ``f[0..3]``."""
+    return PlyProperties(
+        props.e1 * f[0],
+        props.e2 * f[1],
+        props.g12 * f[2],
+        props.nu12 * f[3],
+        props.alpha1,
+        props.alpha2,
+        props.extrapolated,
+    )
+
+
+def material_derivatives(props: PlyProperties) -> NDArray:
+    """``dQ_c / d ln p`` for ``p`` in (E1, E2, G12, nu12), shape ``(4, 4) + T.shape`` [Pa].
+
+    With ``den = 1 - nu12^2 E2 / E1`` and ``g = (1 - den) / den``: ``Q11 = E1 / den``,
+    ``Q12 = nu12 E2 / den``, ``Q22 = E2 / den``, ``Q66 = G12``.
+    """
+    q = reduced_stiffness(props)
+    den = 1.0 - props.nu12**2 * props.e2 / props.e1
+    g = (1.0 - den) / den
+    z = np.zeros_like(q[0])
+    return np.stack(
+        [
+            np.stack([q[0] * (1 - g), -q[1] * g, -q[2] * g, z]),  # E1
+            np.stack([q[0] * g, q[1] * (1 + g), q[2] * (1 + g), z]),  # E2
+            np.stack([z, z, z, q[3]]),  # G12
+            np.stack([2 * g * q[0], q[1] * (1 + 2 * g), 2 * g * q[2], z]),  # nu12
+        ]
+    )
+
+
+def _coef(zone_q: NDArray) -> NDArray:
+    """Zone values ``(..., 4, nx, 2)`` to the row order of ``k_zone``: ``(..., nx * 2 * 4)``."""
+    zq = np.moveaxis(zone_q, -3, -1)  # (..., nx, 2, 4)
+    return zq.reshape(zq.shape[:-3] + (-1,))
+
+
+@dataclass(frozen=True)
+class RobustBound:
+    """The robust margin at one condition (:func:`robust_bound`).
+
+    Attributes
+    ----------
+    available : the bound can be vouched for; otherwise ``reason`` says why and the
+        numbers are ``nan``
+    reason : why not (empty when available)
+    names : parameter names (:func:`parameter_names`)
+    sensitivities : ``d ln q_cr / dp`` per parameter (relative factors: per unit relative
+        change; angles: per degree), ``(n,)``
+    sigmas : the one-sigma scatter per parameter, ``(n,)``
+    sigma_rel : first-order relative standard deviation of ``q_cr`` [-]
+    z : reliability index of the probability [-]
+    q_linear_pa : ``q_cr (1 - z sigma_rel)`` [Pa]
+    q_design_pa : ``q_cr`` at the design point [Pa] where it lies below ``q_linear_pa``
+        (the search there stops at ``q_linear_pa``: ``nan`` means no onset below it)
+    design_modes : the coalescing modes at the design point (``None``: no onset below
+        ``q_linear_pa``)
+    q_lower_pa : the lower of the two [Pa]
+    mode_switch : the design point's onset pair differs from the nominal one
+    """
+
+    available: bool
+    reason: str
+    names: tuple[str, ...]
+    sensitivities: NDArray
+    sigmas: NDArray
+    sigma_rel: float = math.nan
+    z: float = math.nan
+    q_linear_pa: float = math.nan
+    q_design_pa: float = math.nan
+    design_modes: tuple[int, int] | None = None
+    q_lower_pa: float = math.nan
+    mode_switch: bool = False
+
+
+def sigmas(unc: UncertaintyConfig, n_plies: int) -> NDArray:
+    """One-sigma scatter per parameter in the order of :func:`parameter_names`."""
+    return np.array(
+        [
+            unc.e1_cov,
+            unc.e2_cov,
+            unc.g12_cov,
+            unc.nu12_cov,
+            unc.thickness_cov,
+            unc.density_cov,
+        ]
+        + [unc.ply_angle_sigma_deg] * n_plies
+    )
+
+
+def robust_bound(
+    model: PanelModel,
+    reduced: ReducedModel,
+    pieces: RobustPieces,
+    prob: OnlineProblem,
+    result: FlutterResult,
+    props: PlyProperties,
+    to_zones: object,
+    beta: float,
+    unc: UncertaintyConfig,
+    fcfg: FlutterConfig,
+) -> RobustBound:
+    """The robust lower bound at one condition (module docstring).
+
+    ``prob`` and ``result`` are the nominal online problem and onset; ``props`` the ply
+    properties at the stations from which ``to_zones(reduced_stiffness(props))`` gives the
+    zone values ``(4, nx, 2)`` of the nominal stiffness; ``beta`` piston theory's beta.
+    """
+    n_plies = len(model.config.plate.layup_deg)
+    names = parameter_names(n_plies)
+    sig = sigmas(unc, n_plies)
+    nan = np.full(len(names), np.nan)
+
+    def unavailable(why: str, sens: NDArray = nan) -> RobustBound:
+        return RobustBound(False, why, names, sens, sig)
+
+    if not result.found:
+        return unavailable("no onset below flutter.lambda_max: no q_cr to bound")
+    if not result.certified:
+        return unavailable("the nominal onset search is not certified")
+    lam = float(result.lambda_cr)
+    if not lam > 0.0:
+        return unavailable("the panel flutters at lambda = 0 (no coalescence to follow)")
+    # Null vectors of the exceptional point.
+    a_f = prob.a_f
+    h = np.diag(prob.kappa_f) + lam * a_f - float(result.kappa_cr) * np.eye(a_f.shape[0])
+    u, s, vt = np.linalg.svd(h)
+    if not s[-1] <= _NULL_RATIO * s[-2]:
+        return unavailable(
+            f"the onset pair is not a clean exceptional point (null ratio {s[-1] / s[-2]:.2g})"
+        )
+    x, y = vt[-1], u[:, -1]
+    mu = np.linalg.eigvals(h)  # shifted by mu_cr: the pair is at 0
+    spread = float(np.abs(np.diff(mu[np.argsort(np.abs(mu))[:2]]))[0]) / abs(result.kappa_cr)
+    if not (abs(float(y @ x)) <= _JORDAN_TOL and spread <= _JORDAN_TOL):
+        return unavailable(
+            f"the onset pair is not a clean exceptional point (spread {spread:.2g}, "
+            f"y^T x = {float(y @ x):.2g})"
+        )
+    den = float(y @ a_f @ x)
+    if not abs(den) > _DENOMINATOR_MIN * np.linalg.norm(a_f, 2):
+        return unavailable(f"the exceptional point is ill-conditioned (y^T A x = {den:.3g})")
+    xr, yr = prob.phi_f @ x, prob.phi_f @ y
+    outer = np.outer(yr, xr).ravel()
+    w = pieces.k_sens @ outer  # bilinear forms y_r^T K_piece x_r, zone by zone
+    nz = reduced.k_zone.shape[0]
+    w_nom, w_d = w[:nz], w[nz : 2 * nz]
+    w_b = w[2 * nz :] if pieces.k_b is not None else 0.0
+    zq = to_zones(reduced_stiffness(props))  # type: ignore[operator]
+    cq = _coef(zq)
+    dq = np.stack([_coef(to_zones(d)) for d in material_derivatives(props)])  # type: ignore[operator]
+    # dK/dtheta_k at the nominal zone stiffness, (n_plies, r*r): the angle sensitivities and
+    # the first-order angle term of the design point.
+    k_th = cq @ pieces.k_theta if unc.ply_angle_sigma_deg > 0.0 else None
+    num = np.concatenate(
+        [
+            dq @ w_nom,
+            [cq @ (w_nom + w_b + 2.0 * w_d), 0.0],
+            k_th @ outer if k_th is not None else np.zeros(n_plies),
+        ]
+    )
+    sens = 0.0 - num / den / lam  # d ln lambda_cr / dp = d ln q_cr / dp (no -0.0)
+    q_cr = model.q_from_lambda(lam, beta)
+    z = float(ndtri(unc.probability))
+    gs = sens * sig
+    sigma_rel = float(np.linalg.norm(gs))
+    q_lin = q_cr * (1.0 - z * sigma_rel)
+    if sigma_rel == 0.0:
+        return RobustBound(True, "", names, sens, sig, 0.0, z, q_cr, q_cr, result.modes, q_cr)
+    if q_lin <= 0.0:
+        return RobustBound(True, "", names, sens, sig, sigma_rel, z, q_lin, math.nan, None, 0.0)
+    # Design point along the gradient (standard normal space), at reliability index z.
+    dp = -z * sig * gs / sigma_rel
+    f = 1.0 + dp[:4]
+    st = 1.0 + dp[4]
+    if np.any(f <= 0.0) or st <= 0.0:
+        return unavailable("the design point lies at a non-positive modulus or thickness", sens)
+    try:
+        zq_p = to_zones(reduced_stiffness(_scaled(props, f)))  # type: ignore[operator]
+        c_p = _coef(zq_p)
+        # K(Q*, s t) = s K(Q*) + (s^2 - s) K_B(Q*) + (s^3 - s) K_D(Q*), plus the angles.
+        extra = (st**3 - st) * (c_p @ pieces.k_d)
+        if pieces.k_b is not None:
+            extra = extra + (st * st - st) * (c_p @ pieces.k_b)
+        if k_th is not None:
+            extra = extra + dp[6:] @ k_th
+        r = reduced.size
+        prob_p = reduced.online_problem(st * zq_p, extra.reshape(r, r))
+        # Only an onset below the first-order bound can lower it: search up to there.
+        lam_lin = float(model.lambda_from_q(q_lin, beta))
+        res_p = reduced.flutter(prob_p, replace(fcfg, lambda_max=min(lam_lin, fcfg.lambda_max)))
+    except (ValueError, np.linalg.LinAlgError, RuntimeError) as exc:
+        return unavailable(f"the design point cannot be evaluated ({exc})", sens)
+    if not res_p.certified:
+        return unavailable("the onset search at the design point is not certified", sens)
+    q_p = model.q_from_lambda(float(res_p.lambda_cr), beta) if res_p.found else math.nan
+    switch = bool(res_p.found and res_p.modes != result.modes)
+    q_low = q_p if res_p.found and q_p < q_lin else q_lin
+    return RobustBound(
+        True, "", names, sens, sig, sigma_rel, z, q_lin, q_p, res_p.modes, q_low, switch
+    )

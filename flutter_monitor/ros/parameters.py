@@ -1,0 +1,154 @@
+"""ROS parameters of the ``flutter_monitor`` node, derived from the configuration dataclasses.
+
+Every field of every :class:`~flutter_monitor.core.config.PanelConfig` section and of
+:class:`~flutter_monitor.core.config.NodeConfig` becomes a parameter ``section.key`` whose
+type comes from its value (floats as doubles, tuples as double arrays). The model ones are
+read-only; the ``monitor.*`` keys in :data:`RUNTIME_PARAMETERS` can change at run time.
+
+Every parameter is declared with a typed value, so that ``ros2 param get`` and
+``ros2 param dump`` show it: an automatic (unset) optional temperature is declared as
+NaN (:data:`AUTOMATIC`, also the optional ``thermal.*`` keys; its descriptor says what NaN
+stands for; the envelope in use is
+in ``/diagnostics``),
+and ``monitor.panel_id`` as the node's name when the configuration leaves it empty.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Any
+
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
+from rclpy.parameter import Parameter
+
+from ..core.config import MonitorConfig, PanelConfig
+
+__all__ = ["AUTOMATIC", "RUNTIME_PARAMETERS", "ParamSpec", "coerce_override", "parameter_specs"]
+
+#: ``monitor.*`` keys that may change at run time: (description, low, high).
+RUNTIME_PARAMETERS: dict[str, tuple[str, float, float]] = {
+    "margin_warn_threshold": (
+        "WARN when the margin q_cr/q - 1 is below this [-] (0.32 in q is 15% in EAS)",
+        0.0,
+        1000.0,
+    ),
+    "input_timeout_s": ("an input older than this is STALE [s]", 1e-3, 3600.0),
+    "max_update_rate_hz": ("upper limit on the update rate [Hz]", 0.1, 10000.0),
+    "diagnostics_period_s": ("period of /diagnostics [s]", 1e-2, 3600.0),
+}
+
+#: Optional model temperatures declared as NaN when automatic: what NaN stands for.
+AUTOMATIC: dict[str, str] = {
+    "thermal.stress_free_temperature_c": "the first material table temperature",
+    "thermal.edge_stiffness_n_per_m2": "not set (required, > 0, with inplane_edges: elastic)",
+    "thermal.edge_tangential_stiffness_n_per_m2": "thermal.edge_stiffness_n_per_m2",
+    "thermal.substructure_temperature_c": "the stress-free temperature (frame not expanded)",
+    "thermal.substructure_alpha_per_c": "the frame expands as the panel's laminate, free",
+    "reduced.t_min_c": "the envelope's lower limit from the material table",
+    "reduced.t_max_c": "the envelope's upper limit from the material table",
+    "reduced.gradient_max_c": "t_max_c - t_min_c",
+}
+
+_UNITS = {
+    "_m": "m",
+    "_pa": "Pa",
+    "_c": "°C",
+    "_deg": "deg",
+    "_s": "s",
+    "_hz": "Hz",
+    "_kg_m3": "kg/m³",
+    "_per_c": "1/°C",
+    "_n_per_m2": "N/m²",
+    "_m_s": "m/s",
+}
+
+
+def _ros_type(value: Any) -> int:
+    """ROS parameter type for a config field value."""
+    if isinstance(value, bool):
+        return ParameterType.PARAMETER_BOOL
+    if isinstance(value, int):
+        return ParameterType.PARAMETER_INTEGER
+    if isinstance(value, float):
+        return ParameterType.PARAMETER_DOUBLE
+    if isinstance(value, (tuple, list)):
+        return ParameterType.PARAMETER_DOUBLE_ARRAY
+    return ParameterType.PARAMETER_STRING
+
+
+def _ros_value(value: Any) -> Any:
+    if isinstance(value, (tuple, list)):
+        return [float(v) for v in value]
+    return value
+
+
+def _unit(key: str) -> str:
+    for suffix in sorted(_UNITS, key=len, reverse=True):
+        if key.endswith(suffix):
+            return f" [{_UNITS[suffix]}]"
+    return ""
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    name: str
+    value: Any  # ROS value (NaN for an automatic optional temperature)
+    type_: int
+    descriptor: ParameterDescriptor
+
+
+def parameter_specs(cfg: MonitorConfig) -> list[ParamSpec]:
+    """One spec per ``section.key`` of the panel (read-only) and of ``monitor``.
+
+    Raises ``TypeError`` for a field left ``None`` that has no NaN convention (none has).
+    """
+    specs: list[ParamSpec] = []
+    sections = [(f.name, getattr(cfg.panel, f.name)) for f in fields(PanelConfig)]
+    sections.append(("monitor", cfg.node))
+    for section, obj in sections:
+        for f in fields(obj):
+            name = f"{section}.{f.name}"
+            value = getattr(obj, f.name)
+            if value is None:
+                if name not in AUTOMATIC:
+                    raise TypeError(f"{name}: no typed value to declare for None")
+                value = math.nan
+            type_ = _ros_type(value)
+            runtime = section == "monitor" and f.name in RUNTIME_PARAMETERS
+            desc = ParameterDescriptor(name=name, type=type_, read_only=not runtime)
+            if runtime:
+                text, lo, hi = RUNTIME_PARAMETERS[f.name]
+                desc.description = text
+                desc.floating_point_range = [
+                    FloatingPointRange(from_value=lo, to_value=hi, step=0.0)
+                ]
+            elif f.name == "panel_id":
+                desc.description = (
+                    f"{name}: panel name, the hardware_id in /diagnostics (read-only; "
+                    "default: the node's name)"
+                )
+            elif section == "monitor":
+                desc.description = f"{name}: input message type (read-only; restart to change)"
+            else:
+                desc.description = f"{name}{_unit(f.name)}: model parameter (read-only; restart)"
+            if name in AUTOMATIC:
+                desc.description += f"; NaN = automatic: {AUTOMATIC[name]}"
+            specs.append(ParamSpec(name, _ros_value(value), type_, desc))
+    return specs
+
+
+def coerce_override(p: Parameter, type_: int) -> Parameter | None:
+    """An integer where a double is expected (``2000`` for ``2000.0``) becomes a double."""
+    v = p.value
+    if type_ == ParameterType.PARAMETER_DOUBLE and p.type_ == Parameter.Type.INTEGER:
+        return Parameter(p.name, Parameter.Type.DOUBLE, float(v))
+    if type_ == ParameterType.PARAMETER_DOUBLE_ARRAY and p.type_ == Parameter.Type.INTEGER_ARRAY:
+        return Parameter(p.name, Parameter.Type.DOUBLE_ARRAY, [float(x) for x in v])
+    if (
+        type_ == ParameterType.PARAMETER_INTEGER
+        and p.type_ == Parameter.Type.DOUBLE
+        and float(v).is_integer()
+    ):
+        return Parameter(p.name, Parameter.Type.INTEGER, int(v))
+    return None

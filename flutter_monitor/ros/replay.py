@@ -1,0 +1,364 @@
+"""``flutter-monitor run``: the node plus a flight-profile replayer, in one process.
+
+The replayer publishes the profile on the node's real input topics at the profile's
+rate (wall time, scaled by ``--speed``), listens to ``flutter/*`` and ``/diagnostics``
+like any other client, prints one line per update, and at the end writes
+``<out>/flight_log.csv`` and, when matplotlib is importable, ``<out>/flight_log.png``.
+With ``--record BAG`` the inputs and outputs also go to a rosbag2 bag (MCAP), for
+``ros2 bag play`` (see :mod:`flutter_monitor.ros.bag_record`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+import time
+from collections import deque
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from std_msgs.msg import Float64, Float64MultiArray
+
+from msg_adapters import level_of_status
+
+from ..core.config import ConfigError, load_config
+from ..core.monitor import FlightCondition
+from ..core.profile import FlightProfile, ProfileError, load_profile
+from .node import OUTPUT_QOS, FlutterMonitorNode, limit_blas_threads, one_line
+
+__all__ = ["Replayer", "Row", "run_main", "write_csv", "write_png"]
+
+CSV_NAME = "flight_log.csv"
+PNG_NAME = "flight_log.png"
+
+
+@dataclass(frozen=True)
+class Row:
+    """One update as seen by the replayer. Units: s, Pa, °C, Hz."""
+
+    t_s: float
+    condition: FlightCondition
+    margin: float
+    critical_dynamic_pressure_pa: float
+    frequencies_hz: tuple[float, ...]
+    natural_frequencies_hz: tuple[float, ...]
+    level: str
+
+
+class Replayer(Node):
+    """Publishes a :class:`FlightProfile` on the inputs and collects the outputs as rows."""
+
+    def __init__(self, profile: FlightProfile, speed: float = 1.0, echo: bool = True, **kw: Any):
+        super().__init__("flight_profile_replayer", **kw)
+        self.profile = profile
+        self.echo = echo
+        self._samples = list(profile.samples())
+        self._k = 0
+        self._recent: deque[tuple[float, FlightCondition]] = deque(maxlen=8)
+        self._margin = math.nan
+        self._qcr = math.nan
+        self._freqs: tuple[float, ...] = ()
+        self.level = "STALE"
+        self.rows: list[Row] = []
+        self.finished_at: float | None = None
+        self._pubs = {
+            name: self.create_publisher(Float64, name, 10)
+            for name in (
+                "mach",
+                "dynamic_pressure",
+                "leading_edge_temperature",
+                "trailing_edge_temperature",
+            )
+        }
+        self.create_subscription(Float64, "flutter/margin", self._on_margin, OUTPUT_QOS)
+        self.create_subscription(
+            Float64, "flutter/critical_dynamic_pressure", self._on_qcr, OUTPUT_QOS
+        )
+        self.create_subscription(
+            Float64MultiArray, "flutter/frequencies", self._on_freqs, OUTPUT_QOS
+        )
+        self.create_subscription(
+            Float64MultiArray, "flutter/natural_frequencies", self._on_natural, OUTPUT_QOS
+        )
+        self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, OUTPUT_QOS)
+        self._timer = self.create_timer(
+            1.0 / (profile.rate_hz * speed), self._tick, autostart=False
+        )
+
+    def matched(self) -> bool:
+        """True once every input publisher and output subscription has matched."""
+        return all(p.get_subscription_count() > 0 for p in self._pubs.values()) and all(
+            s.get_publisher_count() > 0 for s in self.subscriptions
+        )
+
+    def start(self) -> None:
+        self._timer.reset()
+
+    def _tick(self) -> None:
+        if self._k >= len(self._samples):
+            self._timer.cancel()
+            self.finished_at = time.monotonic()
+            return
+        t, c = self._samples[self._k]
+        self._k += 1
+        self._recent.append((t, c))
+        self._pubs["mach"].publish(Float64(data=c.mach))
+        self._pubs["leading_edge_temperature"].publish(Float64(data=c.t_leading_c))
+        self._pubs["trailing_edge_temperature"].publish(Float64(data=c.t_trailing_c))
+        self._pubs["dynamic_pressure"].publish(Float64(data=c.dynamic_pressure_pa))
+
+    def _on_margin(self, m: Float64) -> None:
+        self._margin = m.data
+
+    def _on_qcr(self, m: Float64) -> None:
+        self._qcr = m.data
+
+    def _on_freqs(self, m: Float64MultiArray) -> None:
+        self._freqs = tuple(m.data)
+
+    def _on_diag(self, m: DiagnosticArray) -> None:
+        for st in m.status:
+            self.level = level_of_status(st).name
+
+    def _on_natural(self, m: Float64MultiArray) -> None:
+        """The last output of an update: emit the row."""
+        if not self._recent:
+            return
+        # The sample this update belongs to: the recent one whose q matches q_cr/(1+margin).
+        q_implied = self._qcr / (1.0 + self._margin) if self._margin > -1.0 else math.nan
+        t, c = min(
+            self._recent,
+            key=lambda tc: (
+                abs(tc[1].dynamic_pressure_pa - q_implied) if math.isfinite(q_implied) else -tc[0]
+            ),
+        )
+        row = Row(t, c, self._margin, self._qcr, self._freqs, tuple(m.data), self.level)
+        self.rows.append(row)
+        if self.echo:
+            print(format_row(row), flush=True)
+
+    @property
+    def published(self) -> int:
+        return self._k
+
+
+def format_row(r: Row) -> str:
+    """The user-facing line of one update."""
+    c = r.condition
+    f = list(r.frequencies_hz) + [math.nan, math.nan]
+    return (
+        f"t={r.t_s:6.2f} s  M={c.mach:4.2f}  q={c.dynamic_pressure_pa / 1e3:8.1f} kPa  "
+        f"T_le={c.t_leading_c:6.1f} °C  T_te={c.t_trailing_c:6.1f} °C  "
+        f"margin={r.margin:7.3f}  q_cr={r.critical_dynamic_pressure_pa / 1e3:8.1f} kPa  "
+        f"f1={f[0]:6.1f} Hz  f2={f[1]:6.1f} Hz"
+    )
+
+
+def write_csv(rows: list[Row], path: Path) -> None:
+    """One line per update; units in the header."""
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        n = max((len(r.frequencies_hz) for r in rows), default=0)
+        w.writerow(
+            [
+                "t_s",
+                "mach",
+                "dynamic_pressure_pa",
+                "leading_edge_temperature_c",
+                "trailing_edge_temperature_c",
+                "margin",
+                "critical_dynamic_pressure_pa",
+                *[f"f{i + 1}_hz" for i in range(n)],
+                *[f"natural_f{i + 1}_hz" for i in range(n)],
+                "diagnostics_level",
+            ]
+        )
+        for r in rows:
+            c = r.condition
+            w.writerow(
+                [
+                    f"{r.t_s:.4f}",
+                    repr(c.mach),
+                    repr(c.dynamic_pressure_pa),
+                    repr(c.t_leading_c),
+                    repr(c.t_trailing_c),
+                    repr(r.margin),
+                    repr(r.critical_dynamic_pressure_pa),
+                    *[repr(x) for x in r.frequencies_hz],
+                    *[repr(x) for x in r.natural_frequencies_hz],
+                    r.level,
+                ]
+            )
+
+
+def write_png(rows: list[Row], path: Path, warn_threshold: float) -> bool:
+    """Margin, frequencies, q and Mach, and edge temperatures against time; False when
+    matplotlib is missing."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return False
+    t = [r.t_s for r in rows]
+    fig, (ax1, ax2, ax3, ax4) = plt.subplots(4, 1, sharex=True, figsize=(8, 11))
+    ax1.plot(t, [r.margin for r in rows], label="margin q_cr/q - 1")
+    ax1.axhline(warn_threshold, color="tab:orange", ls="--", label="WARN threshold")
+    ax1.axhline(0.0, color="tab:red", ls=":", label="flutter")
+    ax1.set_yscale("symlog", linthresh=1.0)
+    ax1.set_ylabel("margin [-]")
+    ax1.legend(loc="lower right")
+    ax1.grid(True, alpha=0.3)
+    for i, style in ((0, "-"), (1, "-")):
+        ax2.plot(t, [r.frequencies_hz[i] for r in rows], style, label=f"f{i + 1} aeroelastic")
+        ax2.plot(t, [r.natural_frequencies_hz[i] for r in rows], ":", label=f"f{i + 1} natural")
+    ax2.set_ylabel("frequency [Hz]")
+    ax2.legend(loc="upper left", fontsize="small")
+    ax2.grid(True, alpha=0.3)
+    ax3.plot(t, [r.condition.dynamic_pressure_pa / 1e3 for r in rows], label="q")
+    ax3.plot(t, [r.critical_dynamic_pressure_pa / 1e3 for r in rows], label="q_cr")
+    ax3.set_ylabel("dynamic pressure [kPa]")
+    ax3.legend(loc="upper left", fontsize="small")
+    ax3.grid(True, alpha=0.3)
+    ax3m = ax3.twinx()
+    ax3m.plot(t, [r.condition.mach for r in rows], color="tab:gray", ls="--", label="Mach")
+    ax3m.set_ylabel("Mach [-]")
+    ax3m.legend(loc="upper right", fontsize="small")
+    ax4.plot(t, [r.condition.t_leading_c for r in rows], label="leading edge")
+    ax4.plot(t, [r.condition.t_trailing_c for r in rows], label="trailing edge")
+    ax4.set_ylabel("temperature [°C]")
+    ax4.set_xlabel("time [s]")
+    ax4.legend(loc="upper left", fontsize="small")
+    ax4.grid(True, alpha=0.3)
+    fig.suptitle("flutter_monitor: flight-profile replay")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return True
+
+
+def _default_profile(config_path: Path) -> Path:
+    for p in (Path("config/flight_profile.yaml"), config_path.parent / "flight_profile.yaml"):
+        if p.is_file():
+            return p
+    return Path(__file__).resolve().parents[2] / "config" / "flight_profile.yaml"
+
+
+def _record_problem(path: Path) -> str:
+    """Why ``--record path`` cannot be done ("" when it can)."""
+    if path.exists():
+        return "exists already; not overwriting"
+    try:
+        import rosbags  # noqa: F401
+    except ImportError:
+        return "needs the rosbags package (pip install 'flutter_monitor[bag]')"
+    return ""
+
+
+def run_main(argv: list[str] | None = None) -> int:
+    """``flutter-monitor run``; returns the exit code (0 done, 2 bad config/profile)."""
+    ap = argparse.ArgumentParser(
+        prog="flutter-monitor run",
+        description="Start the node and replay a flight profile on its topics.",
+    )
+    ap.add_argument("--config", type=Path, default=Path("config/demo_panel.yaml"))
+    ap.add_argument("--profile", type=Path, default=None, help="flight-profile YAML")
+    ap.add_argument("--out", type=Path, default=Path("out"), help="folder for CSV and PNG")
+    ap.add_argument("--speed", type=float, default=1.0, help="replay speed factor (> 0)")
+    ap.add_argument("--quiet", action="store_true", help="no line per update")
+    ap.add_argument(
+        "--record", type=Path, default=None, metavar="BAG", help="also write a rosbag2 bag"
+    )
+    opts = ap.parse_args(sys.argv[1:] if argv is None else argv)
+    if not (opts.speed > 0 and math.isfinite(opts.speed)):
+        print(f"flutter-monitor run: --speed {opts.speed!r} must be > 0", file=sys.stderr)
+        return 2
+    try:
+        config = load_config(opts.config)
+        profile = load_profile(opts.profile or _default_profile(opts.config))
+    except (ConfigError, ProfileError) as exc:
+        print(f"flutter-monitor run: {one_line(exc)}", file=sys.stderr)
+        return 2
+
+    if opts.record is not None:
+        problem = _record_problem(opts.record)
+        if problem:
+            print(f"flutter-monitor run: --record {opts.record}: {problem}", file=sys.stderr)
+            return 2
+    limit_blas_threads(1)
+    rclpy.init()
+    node = replayer = recorder = None
+    interrupted = False
+    try:
+        node = FlutterMonitorNode(config)
+        replayer = Replayer(profile, speed=opts.speed, echo=not opts.quiet)
+        ex = SingleThreadedExecutor()
+        ex.add_node(node)
+        ex.add_node(replayer)
+        if opts.record is not None:
+            from .bag_record import BagRecorder
+
+            recorder = BagRecorder(opts.record)
+            ex.add_node(recorder.node)
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline and not (
+            replayer.matched() and (recorder is None or recorder.matched())
+        ):
+            ex.spin_once(timeout_sec=0.05)
+        print(
+            f"replaying {profile.n_samples} samples over {profile.duration_s:g} s "
+            f"at {profile.rate_hz:g} Hz (speed x{opts.speed:g})",
+            flush=True,
+        )
+        replayer.start()
+        while replayer.finished_at is None or time.monotonic() < replayer.finished_at + 0.5:
+            ex.spin_once(timeout_sec=0.05)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        interrupted = True
+    except ConfigError as exc:
+        print(f"flutter-monitor run: {one_line(exc)}", file=sys.stderr)
+        return 2
+    finally:
+        counts = dict(node.counts) if node is not None else {}
+        if recorder is not None:
+            recorder.close()
+        if replayer is not None:
+            replayer.destroy_node()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+    rows = replayer.rows if replayer is not None else []
+    opts.out.mkdir(parents=True, exist_ok=True)
+    csv_path = opts.out / CSV_NAME
+    write_csv(rows, csv_path)
+    png = opts.out / PNG_NAME
+    has_png = bool(rows) and write_png(rows, png, config.node.margin_warn_threshold)
+    margins = [r.margin for r in rows if math.isfinite(r.margin)]
+    print(
+        f"{'interrupted' if interrupted else 'done'}: "
+        f"{replayer.published if replayer else 0} samples published, {len(rows)} updates, "
+        f"node counts {counts}"
+    )
+    if margins:
+        k = min(range(len(rows)), key=lambda i: rows[i].margin)
+        print(
+            f"minimum margin {rows[k].margin:.3f} at t = {rows[k].t_s:.2f} s "
+            f"(WARN below {config.node.margin_warn_threshold:g})"
+        )
+    print(f"wrote {csv_path}" + (f" and {png}" if has_png else " (no matplotlib: no PNG)"))
+    if recorder is not None:
+        print(f"recorded {sum(recorder.counts.values())} messages to {opts.record}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(run_main())

@@ -1,0 +1,166 @@
+"""Configuration validation and the ``analyze`` command line."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+from conftest import DEFAULT_YAML
+
+from flutter_monitor.core.analysis import flutter_analysis
+from flutter_monitor.core.config import ConfigError, load_config
+from flutter_monitor.core.model import PanelModel
+from flutter_monitor.core.thermal import UniformField
+
+
+def _write(tmp_path: Path, edit) -> Path:
+    doc = yaml.safe_load(DEFAULT_YAML.read_text())
+    edit(doc["flutter_monitor"]["ros__parameters"])
+    p = tmp_path / "cfg.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    return p
+
+
+def _set(section, key, value):
+    def edit(params):
+        params.setdefault(section, {})[key] = value
+
+    return edit
+
+
+@pytest.mark.parametrize(
+    "edit, needle",
+    [
+        (_set("plate", "thickness_m", -0.003), "plate.thickness_m: -0.003 must be > 0"),
+        (_set("material", "e2_pa", [24.8e9]), "material.e2_pa: has 1 entries"),
+        (_set("plate", "boundary", "SSXS"), "plate.boundary: 'SSXS' has unknown letter 'X'"),
+        (_set("material", "temperatures_c", [180.0, 20.0]), "material.temperatures_c"),
+        (_set("plate", "lenght_m", 0.3), "plate.lenght_m: unknown key"),
+        (_set("mesh", "nx", 1), "mesh.nx: 1 must be an integer from 2 to 80"),
+        (_set("thermal", "inplane_edges", "sliding"), "thermal.inplane_edges: 'sliding'"),
+        (lambda p: p["plate"].pop("width_m"), "plate.width_m: required key is missing"),
+        (lambda p: p.pop("material"), "material: required section is missing"),
+        (
+            lambda p: p["mesh"].update(nx=2, ny=80),
+            "elements of aspect ratio 40; allowed: at most 20",
+        ),
+    ],
+    ids=[
+        "negative-thickness",
+        "unequal-tables",
+        "unknown-edge",
+        "non-increasing-T",
+        "unknown-key",
+        "mesh-too-coarse",
+        "bad-inplane-edges",
+        "missing-key",
+        "missing-section",
+        "degenerate-elements",
+    ],
+)
+def test_invalid_configuration_names_parameter_and_value(tmp_path, edit, needle):
+    with pytest.raises(ConfigError) as exc:
+        load_config(_write(tmp_path, edit))
+    assert needle in str(exc.value)
+
+
+def test_element_aspect_ratio_at_the_limit_is_accepted(tmp_path):
+    cfg = load_config(_write(tmp_path, lambda p: p["mesh"].update(nx=4, ny=80)))
+    assert (cfg.panel.mesh.nx, cfg.panel.mesh.ny) == (4, 80)
+
+
+def test_bad_yaml_and_missing_file(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("flutter_monitor: {ros__parameters: [unclosed\n")
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        load_config(bad)
+    with pytest.raises(ConfigError, match="cannot be read"):
+        load_config(tmp_path / "nope.yaml")
+
+
+def test_minimal_file_is_complete(default_panel):
+    assert default_panel.mesh.nx == 10
+    assert default_panel.flutter.lambda_max > 1000
+    assert default_panel.thermal.inplane_edges == "free"
+    with pytest.raises(AttributeError):
+        default_panel.plate.length_m = 1.0  # frozen
+
+
+def _cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "flutter_monitor.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
+def test_analyze_json_matches_library(default_panel):
+    out = _cli(
+        "analyze",
+        str(DEFAULT_YAML),
+        "--t-le",
+        "180",
+        "--t-te",
+        "90",
+        "--mach",
+        "3",
+        "--dynamic-pressure",
+        "40000",
+        "--json",
+    )
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    for key in (
+        "lambda_cr",
+        "kappa_cr",
+        "coalescing_modes",
+        "kappa",
+        "natural_frequencies_hz",
+        "critical_dynamic_pressure_pa",
+        "margin",
+        "frequencies_hz",
+    ):
+        assert key in doc
+    assert len(doc["kappa"]) >= 6 and len(doc["natural_frequencies_hz"]) >= 6
+    from flutter_monitor.core.thermal import LinearField
+
+    model = PanelModel(default_panel)
+    fa = flutter_analysis(model, LinearField(180.0, 90.0))
+    assert doc["lambda_cr"] == pytest.approx(fa.flutter.lambda_cr, rel=1e-9)
+    beta = (3.0**2 - 1) ** 0.5
+    q_cr = fa.flutter.lambda_cr * beta * model.d_ref / (2 * 0.3**3)
+    assert doc["critical_dynamic_pressure_pa"] == pytest.approx(q_cr, rel=1e-9)
+    assert doc["margin"] == pytest.approx(q_cr / 40000 - 1, rel=1e-9)
+
+
+def test_analyze_default_temperature_and_text_output():
+    out = _cli("analyze", str(DEFAULT_YAML))
+    assert out.returncode == 0, out.stderr
+    assert "T_LE = 20" in out.stdout and "lambda_cr" in out.stdout
+    fa = flutter_analysis(PanelModel(load_config(DEFAULT_YAML).panel), UniformField(20.0))
+    assert f"{fa.flutter.lambda_cr:.3f}" in out.stdout
+
+
+def test_analyze_reports_config_error_without_traceback(tmp_path):
+    out = _cli("analyze", str(_write(tmp_path, _set("plate", "thickness_m", 0.0))))
+    assert out.returncode == 2
+    assert "plate.thickness_m: 0.0 must be > 0" in out.stderr
+    assert "Traceback" not in out.stderr
+
+
+def test_exponent_without_sign_is_a_number(tmp_path):
+    """ROS reads 62.0e9 and 3e-1 as doubles; plain PyYAML (YAML 1.1) would read strings."""
+
+    def edit(params):
+        params["plate"]["length_m"] = "__L__"
+
+    text = _write(tmp_path, edit).read_text().replace("__L__", "3e-1")
+    p = tmp_path / "exp.yaml"
+    p.write_text(text)
+    assert load_config(p).panel.plate.length_m == 0.3
+    assert load_config(DEFAULT_YAML).panel.material.e1_pa[0] == 62.0e9

@@ -1,0 +1,346 @@
+"""Robust margin (issue 14): sensitivities against the full path, bound, outputs, coverage."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import time
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import yaml
+from conftest import DEFAULT_YAML
+from scipy.stats import binom
+
+from flutter_monitor.core.analysis import beta_of_mach
+from flutter_monitor.core.config import (
+    ConfigError,
+    DampingConfig,
+    MeshConfig,
+    config_from_mapping,
+    load_config,
+)
+from flutter_monitor.core.model import PanelModel
+from flutter_monitor.core.monitor import FlightCondition, FlutterMonitor, Status
+from flutter_monitor.core.montecarlo import full_q_cr, monte_carlo, perturbed_config
+from flutter_monitor.core.thermal import LinearField
+from flutter_monitor.ros.health import Level, assess
+from flutter_monitor.validation.robust_report import SCATTER  # the documented case's scatter
+
+MACH, Q_PA = 2.0, 20000.0
+FIELD = LinearField(20.0, 20.0)
+
+
+def _panel(
+    width: float = 0.3,
+    angle: float | None = None,
+    lambda_rtol: float = 1e-3,
+    layup: tuple[float, ...] | None = None,
+):
+    """The default panel on a coarse 8 x (8 b/a) mesh, optionally with the symmetric
+    angle-ply [t/-t/-t/t]_2 layup or ``layup``, with the scatter :data:`SCATTER`."""
+    cfg = load_config(DEFAULT_YAML).panel
+    plate = cfg.plate
+    if angle is not None:
+        plate = replace(plate, layup_deg=(angle, -angle, -angle, angle) * 2)
+    if layup is not None:
+        plate = replace(plate, layup_deg=layup)
+    plate = replace(plate, width_m=width)
+    return replace(
+        cfg,
+        plate=plate,
+        mesh=MeshConfig(8, int(round(8 * width / 0.3))),
+        reduced=replace(cfg.reduced, lambda_rtol=lambda_rtol),
+        uncertainty=SCATTER,
+    )
+
+
+# ------------------------------------------------------------------------ configuration
+def test_section_absent_changes_nothing(default_panel) -> None:
+    assert default_panel.uncertainty.enabled is False
+    mon = FlutterMonitor(replace(default_panel, mesh=MeshConfig(8, 8)))
+    r = mon.update(FlightCondition(MACH, Q_PA, 20.0, 20.0))
+    assert r.robust is None and mon.robust_pieces is None
+    assert math.isnan(r.margin_lower_bound) and math.isnan(
+        r.critical_dynamic_pressure_lower_bound_pa
+    )
+
+
+@pytest.mark.parametrize(
+    "key, value, needle",
+    [
+        ("e1_cov", -0.1, "uncertainty.e1_cov: -0.1 must be >= 0"),
+        ("thickness_cov", 0.5, "uncertainty.thickness_cov: 0.5 must be in [0, 0.3]"),
+        ("probability", 0.3, "uncertainty.probability: 0.3 must be in [0.5, 0.999999]"),
+        ("ply_angle_sigma_deg", "one", "uncertainty.ply_angle_sigma_deg: 'one' must be a number"),
+        ("warn_on_lower_bound", 1.0, "uncertainty.warn_on_lower_bound: 1.0 must be true or false"),
+        ("g13_cov", 0.1, "uncertainty.g13_cov: unknown key"),
+    ],
+)
+def test_bad_uncertainty_is_named(key, value, needle) -> None:
+    doc = yaml.safe_load(DEFAULT_YAML.read_text())["flutter_monitor"]["ros__parameters"]
+    doc["uncertainty"] = {key: value}
+    with pytest.raises(ConfigError) as exc:
+        config_from_mapping(doc)
+    assert needle in str(exc.value)
+
+
+def test_section_from_yaml_and_unsupported_combinations(default_panel) -> None:
+    doc = yaml.safe_load(DEFAULT_YAML.read_text())["flutter_monitor"]["ros__parameters"]
+    doc["uncertainty"] = {"e1_cov": 0.05, "ply_angle_sigma_deg": 1}
+    unc = config_from_mapping(doc).panel.uncertainty
+    assert unc.enabled and unc.e1_cov == 0.05 and unc.probability == 0.99
+    assert isinstance(unc.ply_angle_sigma_deg, float)  # a typed ROS double
+    with pytest.raises(ConfigError, match="uncertainty: the robust margin follows the undamped"):
+        replace(default_panel, uncertainty=SCATTER, damping=DampingConfig(structural_ratio=0.01))
+
+
+# ------------------------------------------------------------------------ sensitivities
+def _fd(cfg, name_index: int, step: float) -> float:
+    """Central difference of ln q_cr of the FULL path for one parameter."""
+    beta = beta_of_mach(MACH)
+    dp = np.zeros(6 + len(cfg.plate.layup_deg))
+    dp[name_index] = step
+    qp, _ = full_q_cr(perturbed_config(cfg, dp), FIELD, beta)
+    qm, _ = full_q_cr(perturbed_config(cfg, -dp), FIELD, beta)
+    return (math.log(qp) - math.log(qm)) / (2.0 * step)
+
+
+@pytest.mark.parametrize(
+    "width, angle, lambda_rtol",
+    [(0.3, None, 1e-6), (0.45, 30.0, 1e-7)],
+    ids=["default", "wide-angle-ply"],
+)
+def test_sensitivities_equal_full_path_differences(width, angle, lambda_rtol) -> None:
+    # The reduced engine's derivatives are as accurate as its certified lambda_cr (the
+    # null vectors enter to first order): certified here to 1e-7. With the default 1e-3
+    # they agree to about 1.3e-3, with 1e-5 to 1.7e-3 (angles) (docs/validation.md).
+    cfg = _panel(width, angle, lambda_rtol=lambda_rtol)
+    r = FlutterMonitor(cfg).update(FlightCondition(MACH, Q_PA, 20.0, 20.0))
+    rb = r.robust
+    assert rb is not None and rb.available, r.reasons
+    for i, name in enumerate(rb.names):
+        # Density: a larger step, as the full path's solver noise (~1e-8 in q) is all
+        # there is to difference.
+        step = {"density": 5e-2}.get(name, 0.2 if name.startswith("theta") else 1e-3)
+        fd = _fd(cfg, i, step)
+        assert rb.sensitivities[i] == pytest.approx(fd, rel=1e-3, abs=1e-6), name
+    # The density moves no undamped onset (a scalar mass factor): exactly zero, and the
+    # full path agrees to its solver noise.
+    assert rb.sensitivities[rb.names.index("density")] == 0.0
+    assert abs(_fd(cfg, 5, 0.2)) < 1e-6
+    # A symmetric laminate's onset scales as D ~ t^3.
+    assert rb.sensitivities[rb.names.index("thickness")] == pytest.approx(3.0, abs=1e-4)
+
+
+def test_thickness_and_angle_pieces_are_exact() -> None:
+    """K(s t) = s K + (s^2 - s) K_B + (s^3 - s) K_D on the basis, against the model
+    assembled at the new thickness; dK/dtheta_k against a difference of assemblies."""
+    cfg = _panel(0.45, layup=(30.0, -30.0, 15.0, 45.0))  # unsymmetric: A, B and D
+    mon = FlutterMonitor(cfg)
+    red, pieces = mon.reduced, mon.robust_pieces
+    zq = mon.model.zone_q(FIELD)
+    coef = np.ascontiguousarray(np.transpose(zq, (1, 2, 0))).ravel()
+    w2 = mon.model.omega_ref**2  # kappa units of the nominal model
+
+    def projected(c) -> np.ndarray:
+        m = PanelModel(c)
+        return (red.basis.T @ (m.stiffness(FIELD) @ red.basis)) / w2
+
+    s = 1.07
+    thick = perturbed_config(cfg, np.r_[0, 0, 0, 0, s - 1, 0, 0, 0, 0, 0])
+    k_ref = projected(thick)
+    k_nom = coef @ red.k_zone
+    k_pc = s * k_nom + (s * s - s) * (coef @ pieces.k_b) + (s**3 - s) * (coef @ pieces.k_d)
+    r = red.size
+    assert np.max(np.abs(k_pc.reshape(r, r) - k_ref)) < 1e-10 * np.max(np.abs(k_ref))
+    assert np.max(np.abs(coef @ pieces.k_b)) > 1e-3 * np.max(np.abs(k_nom))  # B present
+    h = 0.05
+    for k in range(4):
+        dp = np.zeros(10)
+        dp[6 + k] = h
+        dk = (projected(perturbed_config(cfg, dp)) - projected(perturbed_config(cfg, -dp))) / (
+            2 * h
+        )
+        piece = (coef @ pieces.k_theta[k]).reshape(r, r)
+        assert np.max(np.abs(piece - dk)) < 1e-6 * np.max(np.abs(dk)), k
+
+
+def test_bound_is_first_order_and_in_the_report() -> None:
+    cfg = _panel()
+    mon = FlutterMonitor(cfg)
+    r = mon.update(FlightCondition(MACH, Q_PA, 20.0, 20.0))
+    rb = r.robust
+    assert r.status is Status.OK and rb.available
+    from scipy.stats import norm
+
+    sig = np.array([0.05, 0.05, 0.05, 0.03, 0.02, 0.02] + [1.0] * 8)
+    sigma_rel = float(np.linalg.norm(rb.sensitivities * sig))
+    assert rb.sigma_rel == pytest.approx(sigma_rel, rel=1e-12)
+    q_lin = r.critical_dynamic_pressure_pa * (1 - norm.ppf(0.99) * sigma_rel)
+    assert rb.q_linear_pa == pytest.approx(q_lin, rel=1e-12)
+    # The design point's search stops at q_lin: an onset there is below it, else nan.
+    if math.isnan(rb.q_design_pa):
+        assert r.critical_dynamic_pressure_lower_bound_pa == rb.q_linear_pa
+    else:
+        assert rb.q_design_pa < rb.q_linear_pa
+        assert r.critical_dynamic_pressure_lower_bound_pa == rb.q_design_pa
+    assert r.margin_lower_bound == pytest.approx(
+        r.critical_dynamic_pressure_lower_bound_pa / Q_PA - 1, rel=1e-12
+    )
+    report_values = pytest.importorskip("msg_adapters.outputs").report_values
+    vals = report_values(r)
+    assert vals["margin_lower_bound"] == r.margin_lower_bound
+    assert vals["sensitivity.dlnq_cr_d_thickness"] == rb.sensitivities[4]
+
+
+def test_no_onset_means_no_bound_and_a_warning() -> None:
+    cfg = _panel()
+    cfg = replace(cfg, flutter=replace(cfg.flutter, lambda_max=50.0))
+    r = FlutterMonitor(cfg).update(FlightCondition(MACH, Q_PA, 20.0, 20.0))
+    assert r.status is Status.WARN and not r.flutter_found
+    assert math.isnan(r.margin_lower_bound)
+    assert any("robust lower bound not available: no onset" in s for s in r.reasons)
+
+
+def test_warn_threshold_on_the_lower_bound() -> None:
+    cfg = _panel()
+    r = FlutterMonitor(cfg).update(FlightCondition(MACH, Q_PA, 20.0, 20.0))
+    # A threshold between the lower-bound margin and the nominal margin.
+    thr = 0.5 * (r.margin + r.margin_lower_bound)
+    assert assess([], [], r, thr)[0] is Level.OK
+    level, msg = assess([], [], r, thr, on_lower_bound=True)
+    assert level is Level.WARN and "lower-bound margin" in msg
+
+
+def test_analyze_json_with_uncertainty(tmp_path) -> None:
+    doc = yaml.safe_load(DEFAULT_YAML.read_text())
+    params = doc["flutter_monitor"]["ros__parameters"]
+    params["mesh"] = {"nx": 8, "ny": 8}
+    params["uncertainty"] = {"e1_cov": 0.05, "thickness_cov": 0.02, "ply_angle_sigma_deg": 1.0}
+    cfg_path = tmp_path / "u.yaml"
+    cfg_path.write_text(yaml.safe_dump(doc))
+    png = tmp_path / "hist.png"
+    args = ["analyze", str(cfg_path), "--mach", "2", "--dynamic-pressure", "20000"]
+    out = subprocess.run(
+        [sys.executable, "-m", "flutter_monitor.cli", *args, "--json", "--samples", "20"]
+        + ["--plot", str(png)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert out.returncode == 0, out.stderr
+    res = json.loads(out.stdout)
+    cfg = load_config(cfg_path).panel
+    rep = FlutterMonitor(cfg).update(FlightCondition(2.0, 20000.0, 20.0, 20.0))
+    assert res["critical_dynamic_pressure_lower_bound_pa"] == pytest.approx(
+        rep.critical_dynamic_pressure_lower_bound_pa, rel=1e-9
+    )
+    assert res["margin_lower_bound"] == pytest.approx(rep.margin_lower_bound, rel=1e-9)
+    assert res["uncertainty"]["available"] is True
+    mc = monte_carlo(cfg, FIELD, beta_of_mach(2.0), 20, seed=0)
+    assert res["monte_carlo"]["fraction_below_bound"] == mc.fraction_below(
+        rep.critical_dynamic_pressure_lower_bound_pa
+    )
+    assert png.stat().st_size > 1000
+
+
+# ------------------------------------------------------------------------ coverage
+#: (id, width [m], angle-ply angle [deg] or None): the default panel and three whose
+#: onset pair switches within the scatter (shown by the test).
+COVERAGE_PANELS = [
+    ("default", 0.3, None),
+    ("wide-83", 0.6, 83.0),
+    ("wide-82", 0.6, 82.0),
+    ("wider-19.3", 0.9, 19.3),
+]
+N_SAMPLES = 300
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("pid, width, angle", COVERAGE_PANELS, ids=[p[0] for p in COVERAGE_PANELS])
+def test_coverage_monte_carlo_full_path(pid, width, angle, record_property) -> None:
+    t0 = time.perf_counter()
+    cfg = _panel(width, angle)
+    r = FlutterMonitor(cfg).update(FlightCondition(MACH, Q_PA, 20.0, 20.0))
+    assert r.robust is not None and r.robust.available, r.reasons
+    bound = r.critical_dynamic_pressure_lower_bound_pa
+    mc = monte_carlo(cfg, FIELD, beta_of_mach(MACH), N_SAMPLES, seed=14)
+    if pid != "default":
+        assert mc.switches > 0, "the onset pair should switch within the scatter"
+    below = int(np.sum(mc.q_cr < bound))
+    below_linear = int(np.sum(mc.q_cr < r.robust.q_linear_pa))  # without the design point
+    p_fail = 1.0 - cfg.uncertainty.probability
+    # Upper end of the two-sided 99 % binomial band of 1 - probability: lower is conservative.
+    upper = int(binom.ppf(0.995, N_SAMPLES, p_fail))
+    q_emp = float(np.quantile(mc.q_cr, p_fail))
+    record_property("below", below)
+    record_property("switches", mc.switches)
+    record_property("bound_over_empirical_quantile", bound / q_emp)
+    record_property("seconds", time.perf_counter() - t0)
+    print(
+        f"{pid}: {below}/{N_SAMPLES} below the bound (band <= {upper}; {below_linear} below "
+        f"the first-order one {r.robust.q_linear_pa:.6g} Pa, design point "
+        f"{r.robust.q_design_pa:.6g} Pa, modes {r.coalescing_modes} -> "
+        f"{r.robust.design_modes}), switches "
+        f"{mc.switches}, bound {bound:.6g} Pa, empirical {p_fail:g}-quantile {q_emp:.6g} Pa "
+        f"(ratio {bound / q_emp:.4f}), {time.perf_counter() - t0:.1f} s"
+    )
+    assert below <= upper
+
+
+def test_validation_section_is_generated_in_place(tmp_path) -> None:
+    from flutter_monitor.validation.robust_report import BEGIN, END, main
+
+    page = tmp_path / "validation.md"
+    page.write_text(f"# page\n\n{BEGIN}\nold\n{END}\n\n## after\n")
+    assert main(["--out", str(tmp_path), "--samples", "10"]) == 0
+    text = page.read_text()
+    assert text.count(BEGIN) == 1 and text.count(END) == 1 and "old" not in text
+    assert text.startswith("# page") and text.rstrip().endswith("## after")
+    assert "samples below the bound" in text
+    assert (tmp_path / "validation" / "fig_robust_histogram.png").stat().st_size > 1000
+    rows = np.loadtxt(tmp_path / "validation" / "robust_margin.csv", delimiter=",", skiprows=1)
+    assert rows.shape == (10, 6 + 8 + 1)
+
+
+def test_bound_refused_when_the_engine_cannot_vouch_for_it() -> None:
+    """An uncertified onset, or a point that is no exceptional point of the pair, gives no
+    number but the reason."""
+    from flutter_monitor.core.laminate import reduced_stiffness
+    from flutter_monitor.core.robust import robust_bound
+
+    cfg = _panel()
+    mon = FlutterMonitor(cfg)
+    props = mon.model.material.properties(FIELD.column_edges(cfg.mesh.nx))
+    prob = mon.reduced.online_problem(reduced_stiffness(props))
+    res = mon.reduced.flutter(prob, cfg.flutter)
+    beta = beta_of_mach(MACH)
+
+    def bound(result):
+        return robust_bound(
+            mon.model,
+            mon.reduced,
+            mon.robust_pieces,
+            prob,
+            result,
+            props,
+            lambda q: q,
+            beta,
+            cfg.uncertainty,
+            cfg.flutter,
+        )
+
+    good = bound(res)
+    assert good.available and math.isfinite(good.q_lower_pa)
+    for result, why in (
+        (replace(res, certified=False), "not certified"),
+        (replace(res, kappa_cr=res.kappa_cr * 1.01), "not a clean exceptional point"),
+        (replace(res, lambda_cr=0.97 * res.lambda_cr), "not a clean exceptional point"),
+    ):
+        rb = bound(result)
+        assert not rb.available and why in rb.reason
+        assert math.isnan(rb.q_lower_pa)
