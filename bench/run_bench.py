@@ -17,14 +17,21 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from scipy.linalg.lapack import dgeev as _dgeev
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from flutter_monitor.core.analysis import flutter_analysis, natural_modes  # noqa: E402
 from flutter_monitor.core.config import MeshConfig, load_config  # noqa: E402
+from flutter_monitor.core.flutter import coalescence_boundary  # noqa: E402
+from flutter_monitor.core.laminate import reduced_stiffness  # noqa: E402
 from flutter_monitor.core.model import PanelModel  # noqa: E402
-from flutter_monitor.core.monitor import FlightCondition, FlutterMonitor  # noqa: E402
+from flutter_monitor.core.monitor import (  # noqa: E402
+    FlightCondition,
+    FlutterMonitor,
+    _station_zones,  # noqa: E402  (the engine's own zoning)
+)
 from flutter_monitor.core.thermal import LinearField  # noqa: E402
 from flutter_monitor.validation.robust_report import SCATTER  # noqa: E402
 
@@ -111,6 +118,23 @@ def online(n: int, n_updates: int, n_full: int) -> dict:
     return out
 
 
+def _one_eig_ms(h: np.ndarray, repeat: int = 20) -> float:
+    """Median time [ms] of one LAPACK ``dgeev`` (eigenvalues and right vectors) of ``h``."""
+    t = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        _dgeev(h, compute_vl=0, compute_vr=1)
+        t.append(time.perf_counter() - t0)
+    return round(float(np.median(t)) * 1e3, 4)
+
+
+def zone_stiffness(mon: FlutterMonitor, c: FlightCondition) -> np.ndarray:
+    """Zone stiffnesses ``(4, nx, 2)`` [Pa] of the linear field of ``c`` (as the engine)."""
+    s = np.arange(mon.model.mesh.nx + 1) / mon.model.mesh.nx
+    props = mon.model.material.properties(c.t_leading_c + (c.t_trailing_c - c.t_leading_c) * s)
+    return _station_zones(reduced_stiffness(props))
+
+
 def online_random_panels(n_panels: int, n_updates: int) -> dict:
     """Update timings on the random panels of the test set (tests/random_panels.py), at
     seeded conditions inside each panel's certified envelope."""
@@ -135,6 +159,26 @@ def online_random_panels(n_panels: int, n_updates: int) -> dict:
             if env.contains(t_le, t_te):
                 conds.append(FlightCondition(2.5, 3.0e4, t_le, t_te))
         times = np.array([mon.update(c).compute_time_s for c in conds])
+        # The floor of one update: a single dense eigen-decomposition of the certified
+        # flutter basis (2m x 2m), timed on the panel's own matrix at the first condition.
+        prob = (
+            mon.reduced.online_problem(zone_stiffness(mon, conds[0]), None)
+            if cfg.thermal.inplane_edges == "free"
+            else None
+        )
+        one_eig = _one_eig_ms(prob.a_f * 300.0 + np.diag(prob.kappa_f)) if prob else None
+        evals = (
+            coalescence_boundary(
+                prob.kappa_f,
+                prob.a_f,
+                cfg.flutter.lambda_max,
+                cfg.flutter.imag_tolerance,
+                kappa_max=prob.kappa_max,
+                natural=prob.natural_f,
+            ).evaluations
+            if prob
+            else None
+        )
         rows.append(
             {
                 "panel": desc,
@@ -144,6 +188,12 @@ def online_random_panels(n_panels: int, n_updates: int) -> dict:
                 "certified_lambda_rel_error": mon.certificate.lambda_rel_error,
                 "update_median_ms": round(float(np.median(times)) * 1e3, 3),
                 "update_p99_ms": round(float(np.percentile(times, 99)) * 1e3, 3),
+                "one_flutter_eig_ms": one_eig,
+                "eigenproblems_per_search": evals,
+                # LAPACK time alone of the search's eigen-decompositions: its floor.
+                "search_eig_floor_ms": (
+                    None if one_eig is None or evals is None else round(one_eig * evals, 3)
+                ),
             }
         )
     med = [r["update_median_ms"] for r in rows if "update_median_ms" in r]
@@ -151,6 +201,11 @@ def online_random_panels(n_panels: int, n_updates: int) -> dict:
         "panels": rows,
         "worst_update_median_ms": max(med) if med else None,
         "panels_with_median_over_1ms": sum(m > 1.0 for m in med),
+        # Panels where the LAPACK time of the search's eigen-decompositions alone exceeds
+        # 1 ms: no implementation of this certified search meets a 1 ms median there.
+        "panels_with_eig_floor_over_1ms": sum(
+            (r.get("search_eig_floor_ms") or 0.0) > 1.0 for r in rows
+        ),
         "build_errors": sum("error" in r for r in rows),
     }
 
