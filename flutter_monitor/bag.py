@@ -45,9 +45,10 @@ from msg_adapters import (
 )
 
 from .config import ConfigError, MonitorConfig, load_config
+from .input_names import INPUT_NAMES, INPUTS
 from .monitor import FlutterMonitor, MonitorReport, Status
-from .node import DIAGNOSTIC_SUFFIX, diagnostic_level, diagnostic_values
-from .update_policy import INPUTS, UpdatePolicy, outputs_publishable
+from .node_diagnostics import DIAGNOSTIC_SUFFIX, diagnostic_level, diagnostic_values
+from .update_policy import UpdatePolicy
 
 __all__ = [
     "INPUT_BAG_TYPES",
@@ -62,16 +63,7 @@ __all__ = [
 
 #: Accepted bag message types per input -> the type name that :mod:`msg_adapters` uses.
 INPUT_BAG_TYPES: dict[str, dict[str, str]] = {
-    "mach": {"std_msgs/msg/Float64": "std_msgs/Float64"},
-    "dynamic_pressure": {"std_msgs/msg/Float64": "std_msgs/Float64"},
-    "leading_edge_temperature": {
-        "std_msgs/msg/Float64": "std_msgs/Float64",
-        "sensor_msgs/msg/Temperature": "sensor_msgs/Temperature",
-    },
-    "trailing_edge_temperature": {
-        "std_msgs/msg/Float64": "std_msgs/Float64",
-        "sensor_msgs/msg/Temperature": "sensor_msgs/Temperature",
-    },
+    i.name: {t.replace("/", "/msg/"): t for t in i.message_types} for i in INPUT_NAMES
 }
 _CLASSES = {"std_msgs/Float64": Float64, "sensor_msgs/Temperature": Temperature}
 
@@ -253,7 +245,7 @@ class _Offline:
 
     def _publish_report(self, r: MonitorReport) -> None:
         counts = self.policy.counts
-        if not outputs_publishable(r):
+        if not r.outputs_publishable:
             counts["outputs_withheld"] += 1
             return
         t_ns = self.newest_ns

@@ -43,6 +43,7 @@ import yaml
 
 from .boundary import validate_boundary
 from .envelope import Envelope, default_limits, modulus_limits
+from .input_names import INPUT_NAMES
 from .materials import PlyMaterial
 
 __all__ = [
@@ -56,6 +57,7 @@ __all__ = [
     "NodeConfig",
     "PanelConfig",
     "PlateConfig",
+    "RUNTIME_RANGES",
     "ReducedConfig",
     "ThermalConfig",
     "UncertaintyConfig",
@@ -431,7 +433,15 @@ class ReducedConfig:
         return Envelope(self.t_min_c, self.t_max_c, self.gradient_max_c)
 
 
-_INPUT_TYPES = ("std_msgs/Float64", "sensor_msgs/Temperature")
+#: The ``monitor.*`` settings that may change at run time -> their allowed range
+#: ``[low, high]`` (inclusive). :class:`NodeConfig` (YAML) and the ROS parameter
+#: descriptors (:mod:`.node_params`) both read their limits from here.
+RUNTIME_RANGES: dict[str, tuple[float, float]] = {
+    "margin_warn_threshold": (0.0, 1000.0),
+    "input_timeout_s": (1e-3, 3600.0),
+    "max_update_rate_hz": (0.1, 10000.0),
+    "diagnostics_period_s": (1e-2, 3600.0),
+}
 #: Engines of the online update (``monitor.solver``; :class:`~.monitor.FlutterMonitor`).
 SOLVERS = ("reduced", "full")
 
@@ -466,21 +476,16 @@ class NodeConfig:
             raise ConfigError(
                 f"monitor.solver: {self.solver!r} must be one of {', '.join(map(repr, SOLVERS))}"
             )
-        object.__setattr__(
-            self,
-            "margin_warn_threshold",
-            _finite("monitor.margin_warn_threshold", self.margin_warn_threshold, nonneg=True),
-        )
-        for n in ("input_timeout_s", "max_update_rate_hz", "diagnostics_period_s"):
-            object.__setattr__(self, n, _finite(f"monitor.{n}", getattr(self, n), positive=True))
-        for n in ("mach_type", "dynamic_pressure_type"):
-            if getattr(self, n) != "std_msgs/Float64":
-                raise ConfigError(f"monitor.{n}: {getattr(self, n)!r} must be 'std_msgs/Float64'")
-        for n in ("leading_edge_temperature_type", "trailing_edge_temperature_type"):
-            if getattr(self, n) not in _INPUT_TYPES:
-                raise ConfigError(
-                    f"monitor.{n}: {getattr(self, n)!r} must be one of {', '.join(_INPUT_TYPES)}"
-                )
+        for n, (lo, hi) in RUNTIME_RANGES.items():
+            v = _finite(f"monitor.{n}", getattr(self, n))
+            if not lo <= v <= hi:
+                raise ConfigError(f"monitor.{n}: {v!r} must be in [{lo:g}, {hi:g}]")
+            object.__setattr__(self, n, v)
+        for inp in INPUT_NAMES:
+            n, allowed = inp.type_key, inp.message_types
+            if getattr(self, n) not in allowed:
+                what = repr(allowed[0]) if len(allowed) == 1 else "one of " + ", ".join(allowed)
+                raise ConfigError(f"monitor.{n}: {getattr(self, n)!r} must be {what}")
 
 
 @dataclass(frozen=True)

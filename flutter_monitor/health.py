@@ -32,12 +32,14 @@ def assess(
     warn_threshold: float,
     on_lower_bound: bool = False,
 ) -> tuple[Level, str]:
-    """(level, message) from the inputs' ``errors`` and ``stale`` descriptions, the last
-    ``report`` (None before the first update) and the WARN threshold on the margin [-].
+    """Judge the monitor's health: (level, message).
 
-    With ``on_lower_bound`` (``uncertainty.warn_on_lower_bound``) the threshold acts on the
+    From the inputs' ``errors`` and ``stale`` descriptions, the last ``report`` (None
+    before the first update) and the WARN threshold on the margin [-]. With
+    ``on_lower_bound`` (``uncertainty.warn_on_lower_bound``) the threshold acts on the
     robust ``margin_lower_bound``; where that is not available the status is WARN (the
-    report says why)."""
+    report says why).
+    """
     if errors:
         return Level.ERROR, "invalid input: " + "; ".join(errors)
     if stale:

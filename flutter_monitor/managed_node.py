@@ -38,16 +38,15 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from rclpy.context import Context
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.lifecycle import LifecycleNodeMixin, LifecycleState, TransitionCallbackReturn
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from .config import ConfigError, MonitorConfig, load_yaml
 from .monitor import FlutterMonitor
-from .node import FlutterMonitorNode, _ros_option, one_line
+from .node import FlutterMonitorNode
+from .node_main import _ros_option, one_line
 
 __all__ = ["ManagedFlutterMonitorNode", "managed_option", "node_class_for"]
 
@@ -63,7 +62,7 @@ _ENTITY_KINDS = (
 
 
 def managed_option(ros_args: list[str]) -> bool:
-    """The value of ``-p managed:=VALUE`` (or ``--param``) in the ROS arguments; False if unset.
+    """Read ``-p managed:=VALUE`` (or ``--param``) from the ROS arguments; False if unset.
 
     Raises :class:`~.config.ConfigError` for a value that is not a YAML boolean.
     """
@@ -87,34 +86,26 @@ def node_class_for(ros_args: list[str]) -> type[FlutterMonitorNode]:
 class ManagedFlutterMonitorNode(LifecycleNodeMixin, FlutterMonitorNode):
     """The ``flutter_monitor`` node as a lifecycle node (see the module docstring).
 
-    Parameters are those of :class:`~.node.FlutterMonitorNode`; nothing is loaded or
-    built until ``configure``. ``monitor``, a prebuilt engine (tests), serves the first
-    configure only: cleanup releases it and a later configure builds its own.
+    Constructed as :class:`~.node.FlutterMonitorNode` (the same constructor and
+    parameters), but nothing is loaded or built until ``configure``. ``monitor``, a
+    prebuilt engine (tests), serves the first configure only: cleanup releases it and a
+    later configure builds its own.
     """
 
     _activating = False  # True while an activation runs the set-up (read by Node.__init__ too)
 
-    def __init__(
-        self,
-        config: MonitorConfig | None = None,
-        *,
-        monitor: FlutterMonitor | None = None,
-        context: Context | None = None,
-        node_name: str = "flutter_monitor",
-        namespace: str | None = None,
-        **node_kwargs: Any,
-    ) -> None:
-        Node.__init__(self, node_name, context=context, namespace=namespace, **node_kwargs)
+    # The plain node's constructor (LifecycleNodeMixin's does not build the Node); it
+    # calls _start below in place of the immediate set-up.
+    __init__ = FlutterMonitorNode.__init__
+
+    def _start(self, config: MonitorConfig | None, monitor: FlutterMonitor | None) -> None:
+        """Keep ``config`` and ``monitor`` for ``configure``; start the lifecycle (unconfigured)."""
         self._given_config = config
         self._prebuilt = monitor
-        self.config: MonitorConfig | None = None
-        self.monitor: FlutterMonitor | None = None
+        self.config: MonitorConfig | None = None  # type: ignore[assignment]
+        self.monitor: FlutterMonitor | None = None  # type: ignore[assignment]
         self._wired: list[tuple[Callable[[Any], Any], Any]] = []  # (undo, entity or callback)
-        try:
-            LifecycleNodeMixin.__init__(self)
-        except BaseException:
-            self.destroy_node()
-            raise
+        LifecycleNodeMixin.__init__(self)
         self._guard_change_state()
 
     def _guard_change_state(self) -> None:
@@ -221,7 +212,7 @@ class ManagedFlutterMonitorNode(LifecycleNodeMixin, FlutterMonitorNode):
 
     # ------------------------------------------------------------------ wiring
     def _wire(self) -> None:
-        """The plain node's wiring, on activation only; every entity is recorded for undo."""
+        """Run the plain node's wiring, on activation only, recording every entity for undo."""
         if not self._activating:
             return
         before = {kind: set(getattr(self, kind)) for kind, _ in _ENTITY_KINDS}
@@ -247,16 +238,19 @@ class ManagedFlutterMonitorNode(LifecycleNodeMixin, FlutterMonitorNode):
         self.config = None
 
     def add_pre_set_parameters_callback(self, callback: Callable[..., Any]) -> None:
+        """Add ``callback``; one added by an activation goes with the deactivation."""
         super().add_pre_set_parameters_callback(callback)
         if self._activating:
             self._wired.append((self.remove_pre_set_parameters_callback, callback))
 
     def add_on_set_parameters_callback(self, callback: Callable[..., Any]) -> None:
+        """Add ``callback``; one added by an activation goes with the deactivation."""
         super().add_on_set_parameters_callback(callback)
         if self._activating:
             self._wired.append((self.remove_on_set_parameters_callback, callback))
 
     def add_post_set_parameters_callback(self, callback: Callable[..., Any]) -> None:
+        """Add ``callback``; one added by an activation goes with the deactivation."""
         super().add_post_set_parameters_callback(callback)
         if self._activating:
             self._wired.append((self.remove_post_set_parameters_callback, callback))

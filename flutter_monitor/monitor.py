@@ -157,6 +157,13 @@ class MonitorReport:
         """True when the margin numbers are usable (no error, finite margin)."""
         return self.status is not Status.ERROR and math.isfinite(self.margin)
 
+    @property
+    def outputs_publishable(self) -> bool:
+        """True when the margin outputs go out: a valid report, or an ERROR that found
+        flutter (``q >= q_cr``, negative margin), which is published even so."""
+        flutter = self.status is Status.ERROR and self.flutter_found and self.margin < 0.0
+        return bool(self.valid or flutter)
+
 
 def _check_condition(c: FlightCondition) -> list[str]:
     """Reasons why ``c`` cannot be evaluated (empty when usable)."""

@@ -15,27 +15,58 @@ and ``monitor.panel_id`` as the node's name when the configuration leaves it emp
 
 from __future__ import annotations
 
+import array
+import dataclasses
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
 from typing import Any
 
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from .config import MonitorConfig, PanelConfig
+from .config import (
+    RUNTIME_RANGES,
+    ConfigError,
+    MonitorConfig,
+    NodeConfig,
+    PanelConfig,
+    config_from_parameters,
+)
 
-__all__ = ["AUTOMATIC", "RUNTIME_PARAMETERS", "ParamSpec", "coerce_override", "parameter_specs"]
+__all__ = [
+    "AUTOMATIC",
+    "RUNTIME_PARAMETERS",
+    "ParamSpec",
+    "check_parameters",
+    "coerce_override",
+    "declare_and_read",
+    "parameter_specs",
+    "runtime_updates",
+]
 
-#: ``monitor.*`` keys that may change at run time: (description, low, high).
-RUNTIME_PARAMETERS: dict[str, tuple[str, float, float]] = {
+#: What each run-time ``monitor.*`` setting means (its descriptor's text).
+_RUNTIME_TEXT = {
     "margin_warn_threshold": (
-        "WARN when the margin q_cr/q - 1 is below this [-] (0.32 in q is 15% in EAS)",
-        0.0,
-        1000.0,
+        "WARN when the margin q_cr/q - 1 is below this [-] (0.32 in q is 15% in EAS)"
     ),
-    "input_timeout_s": ("an input older than this is STALE [s]", 1e-3, 3600.0),
-    "max_update_rate_hz": ("upper limit on the update rate [Hz]", 0.1, 10000.0),
-    "diagnostics_period_s": ("period of /diagnostics [s]", 1e-2, 3600.0),
+    "input_timeout_s": "an input older than this is STALE [s]",
+    "max_update_rate_hz": "upper limit on the update rate [Hz]",
+    "diagnostics_period_s": "period of /diagnostics [s]",
+}
+
+#: ``monitor.*`` keys that may change at run time: (description, low, high). The range
+#: is the one that :class:`~.config.NodeConfig` enforces (:data:`~.config.RUNTIME_RANGES`),
+#: so a value that the YAML file may hold the parameter accepts, and the reverse.
+RUNTIME_PARAMETERS: dict[str, tuple[str, float, float]] = {
+    key: (_RUNTIME_TEXT[key], lo, hi) for key, (lo, hi) in RUNTIME_RANGES.items()
 }
 
 #: Optional model temperatures declared as NaN when automatic: what NaN stands for.
@@ -92,8 +123,22 @@ def _unit(key: str) -> str:
 
 @dataclass(frozen=True)
 class ParamSpec:
+    """One ROS parameter of the node.
+
+    Attributes
+    ----------
+    name : str
+        ``section.key``.
+    value : Any
+        Its default as a ROS value (NaN for an automatic optional temperature).
+    type_ : int
+        Its ``rcl_interfaces/ParameterType``.
+    descriptor : ParameterDescriptor
+        Read-only flag, description and, for a run-time one, its range.
+    """
+
     name: str
-    value: Any  # ROS value (NaN for an automatic optional temperature)
+    value: Any
     type_: int
     descriptor: ParameterDescriptor
 
@@ -139,7 +184,7 @@ def parameter_specs(cfg: MonitorConfig) -> list[ParamSpec]:
 
 
 def coerce_override(p: Parameter, type_: int) -> Parameter | None:
-    """An integer where a double is expected (``2000`` for ``2000.0``) becomes a double."""
+    """Turn an integer where a double is expected (``2000`` for ``2000.0``) into a double."""
     v = p.value
     if type_ == ParameterType.PARAMETER_DOUBLE and p.type_ == Parameter.Type.INTEGER:
         return Parameter(p.name, Parameter.Type.DOUBLE, float(v))
@@ -152,3 +197,110 @@ def coerce_override(p: Parameter, type_: int) -> Parameter | None:
     ):
         return Parameter(p.name, Parameter.Type.INTEGER, int(v))
     return None
+
+
+def declare_and_read(node: Node, specs: Mapping[str, ParamSpec]) -> MonitorConfig:
+    """Declare the node's parameters and read the configuration back from them.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node; its ``--params-file`` / ``-p`` overrides replace the defaults (an
+        integer for a double is taken as that double, :func:`coerce_override`).
+    specs : Mapping[str, ParamSpec]
+        Parameter name -> spec (:func:`parameter_specs`).
+
+    Returns
+    -------
+    MonitorConfig
+        The configuration that the parameters' values describe.
+
+    Raises
+    ------
+    ConfigError
+        For a value of the wrong type, out of its range or otherwise invalid; the
+        message names the parameter, its value and what is allowed.
+    """
+    overrides = getattr(node, "_parameter_overrides", None)
+    if isinstance(overrides, dict):
+        for name, p in list(overrides.items()):
+            spec = specs.get(name)
+            if spec is not None:
+                fixed = coerce_override(p, spec.type_)
+                if fixed is not None:
+                    overrides[name] = fixed
+    for spec in specs.values():
+        try:
+            node.declare_parameter(spec.name, spec.value, spec.descriptor)
+        except InvalidParameterTypeException as exc:
+            raise ConfigError(
+                f"{spec.name}: wrong type ({exc}); allowed: "
+                f"{Parameter.Type(spec.type_).name.lower()}"
+            ) from None
+        except InvalidParameterValueException as exc:
+            raise ConfigError(f"{spec.name}: {exc}") from None
+    flat: dict[str, Any] = {}
+    for name in specs:
+        value = node.get_parameter(name).value
+        if isinstance(value, array.array):
+            value = list(value)
+        flat[name] = value
+    return config_from_parameters(flat)
+
+
+def runtime_updates(params: Sequence[Parameter]) -> dict[str, Any]:
+    """Pick the run-time settings that ``params`` set.
+
+    Parameters
+    ----------
+    params : Sequence[Parameter]
+        Parameters being set.
+
+    Returns
+    -------
+    dict[str, Any]
+        ``NodeConfig`` field -> new value, for the ``monitor.*`` keys of
+        :data:`RUNTIME_PARAMETERS` among ``params``.
+    """
+    out: dict[str, Any] = {}
+    for p in params:
+        section, _, key = p.name.partition(".")
+        if section == "monitor" and key in RUNTIME_PARAMETERS:
+            out[key] = p.value
+    return out
+
+
+def check_parameters(
+    params: Sequence[Parameter], specs: Mapping[str, ParamSpec], ncfg: NodeConfig
+) -> SetParametersResult:
+    """Whether a run-time change of ``params`` is allowed.
+
+    Parameters
+    ----------
+    params : Sequence[Parameter]
+        Parameters being set (any that is not the monitor's passes).
+    specs : Mapping[str, ParamSpec]
+        The monitor's parameters (:func:`parameter_specs`).
+    ncfg : NodeConfig
+        The current settings, which the change must leave valid.
+
+    Returns
+    -------
+    SetParametersResult
+        Refused, with the reason, for a read-only model parameter or a value that
+        ``NodeConfig`` refuses; else successful.
+    """
+    for p in params:
+        if p.name in specs and not runtime_updates([p]):
+            return SetParametersResult(
+                successful=False,
+                reason=f"{p.name}: read-only model parameter; restart to change it",
+            )
+    updates = runtime_updates(params)
+    if not updates:
+        return SetParametersResult(successful=True)
+    try:
+        dataclasses.replace(ncfg, **updates)
+    except (ConfigError, TypeError, ValueError) as exc:
+        return SetParametersResult(successful=False, reason=str(exc))
+    return SetParametersResult(successful=True)

@@ -27,7 +27,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Protocol
 
-from .monitor import FlightCondition, MonitorReport, Status
+from .input_names import INPUTS, condition_fields
+from .monitor import FlightCondition, MonitorReport
 
 __all__ = [
     "COUNTS",
@@ -40,8 +41,6 @@ __all__ = [
     "outputs_publishable",
 ]
 
-#: Input names, in :class:`FlightCondition` order.
-INPUTS = ("mach", "dynamic_pressure", "leading_edge_temperature", "trailing_edge_temperature")
 
 #: Token-bucket capacity of the rate limit [updates]: absorbs jitter at about the limit.
 RATE_BURST = 2.0
@@ -73,10 +72,12 @@ class PolicySettings(Protocol):
     """What the policy reads from the settings, at every decision (so they may change)."""
 
     @property
-    def max_update_rate_hz(self) -> float: ...
+    def max_update_rate_hz(self) -> float:
+        """Upper limit on the update rate [Hz]."""
 
     @property
-    def input_timeout_s(self) -> float: ...
+    def input_timeout_s(self) -> float:
+        """An input older than this is stale [s]."""
 
 
 @dataclass
@@ -92,9 +93,19 @@ class InputState:
 
 
 def outputs_publishable(report: MonitorReport) -> bool:
-    """Whether a report's outputs go out: a valid report, or an ERROR that found flutter."""
-    flutter = report.status is Status.ERROR and report.flutter_found and report.margin < 0.0
-    return bool(report.valid or flutter)
+    """Whether a report's outputs go out (kept for old callers).
+
+    Parameters
+    ----------
+    report : MonitorReport
+        The report of one update.
+
+    Returns
+    -------
+    bool
+        :attr:`MonitorReport.outputs_publishable <.monitor.MonitorReport.outputs_publishable>`.
+    """
+    return report.outputs_publishable
 
 
 class UpdatePolicy:
@@ -156,7 +167,7 @@ class UpdatePolicy:
         return True
 
     def wake_up(self) -> bool:
-        """The scheduled wake-up is due: forget it and :meth:`reopen` the inputs.
+        """Handle the scheduled wake-up: forget it and :meth:`reopen` the inputs.
 
         Returns :meth:`reopen`'s answer; the driver then takes the newest sample of each
         input if True, and calls :meth:`try_update`.
@@ -167,7 +178,10 @@ class UpdatePolicy:
 
     # ------------------------------------------------------------------ decisions
     def try_update(self) -> float | None:
-        """The time to update at now, or None (nothing new, waiting for the set or a token)."""
+        """Decide: the time to update at now, or None (nothing new, or waiting).
+
+        Waiting is for the rest of the input set (the sync window) or for a token.
+        """
         if not self._new:
             return None
         s = self._settings()
@@ -233,16 +247,14 @@ class UpdatePolicy:
         return errors, stale
 
     def condition(self, now: float) -> FlightCondition | None:
-        """The flight condition to update with, or None (counted as blocked) when an input
-        is missing, invalid or stale at ``now``."""
+        """Return the flight condition to update with at ``now``.
+
+        None (counted as blocked) when an input is missing, invalid or stale.
+        """
         errors, stale = self.input_problems(now)
         if errors or stale:
             self.counts["updates_blocked"] += 1
             return None
-        v = {n: self.inputs[n].value for n in INPUTS}
-        return FlightCondition(
-            mach=v["mach"],
-            dynamic_pressure_pa=v["dynamic_pressure"],
-            t_leading_c=v["leading_edge_temperature"],
-            t_trailing_c=v["trailing_edge_temperature"],
-        )
+        # No error and no stale input: every value is there (a missing one is a KeyError).
+        values = {n: inp.value for n, inp in self.inputs.items() if inp.value is not None}
+        return FlightCondition(**condition_fields(values))

@@ -13,6 +13,8 @@ from typing import Any
 from sensor_msgs.msg import Temperature
 from std_msgs.msg import Float64
 
+from flutter_monitor.input_names import FLOAT64, TEMPERATURE
+
 __all__ = [
     "INPUT_TYPES",
     "AdapterError",
@@ -28,14 +30,11 @@ class AdapterError(ValueError):
 
 
 #: Message type names accepted on the inputs, mapped to their classes.
-INPUT_TYPES: dict[str, type] = {
-    "std_msgs/Float64": Float64,
-    "sensor_msgs/Temperature": Temperature,
-}
+INPUT_TYPES: dict[str, type] = {FLOAT64: Float64, TEMPERATURE: Temperature}
 
 
 def input_message_class(type_name: str) -> type:
-    """The message class for an input type name such as ``"std_msgs/Float64"``."""
+    """Return the message class for an input type name such as ``"std_msgs/Float64"``."""
     try:
         return INPUT_TYPES[type_name]
     except KeyError:
@@ -67,10 +66,7 @@ def temperature_to_celsius(msg: Any) -> float:
     return _finite_float("sensor_msgs/Temperature.temperature", msg.temperature)
 
 
-_CONVERTERS = {
-    "std_msgs/Float64": float64_to_value,
-    "sensor_msgs/Temperature": temperature_to_celsius,
-}
+_CONVERTERS = {FLOAT64: float64_to_value, TEMPERATURE: temperature_to_celsius}
 
 
 def input_to_value(msg: Any, type_name: str) -> float:

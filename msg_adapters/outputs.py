@@ -15,6 +15,8 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 
+from flutter_monitor.input_names import INPUT_NAMES
+
 from .inputs import AdapterError
 
 __all__ = [
@@ -39,14 +41,14 @@ class DiagnosticLevel(enum.IntEnum):
 
 
 def level_of_status(status: DiagnosticStatus) -> DiagnosticLevel:
-    """The :class:`DiagnosticLevel` of a received ``DiagnosticStatus`` (its ``level`` byte)."""
+    """Read the :class:`DiagnosticLevel` of a received ``DiagnosticStatus`` (its ``level`` byte)."""
     raw = status.level
     value = raw[0] if isinstance(raw, (bytes, bytearray)) else int(raw)
     return DiagnosticLevel(value)
 
 
 def float64_message(value: float) -> Float64:
-    """A ``std_msgs/Float64``; raises :class:`AdapterError` unless ``value`` is finite."""
+    """Build a ``std_msgs/Float64``; raises :class:`AdapterError` unless ``value`` is finite."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise AdapterError(f"output value {value!r} is not a number")
     x = float(value)
@@ -93,7 +95,7 @@ def key_values(values: Mapping[str, Any]) -> list[KeyValue]:
 
 
 def report_values(report: Any) -> dict[str, Any]:
-    """The diagnostic key/values of a :class:`~flutter_monitor.monitor.MonitorReport`.
+    """Collect the diagnostic key/values of a :class:`~flutter_monitor.monitor.MonitorReport`.
 
     Units are in the key names: Pa, °C (``_c``), s, Hz.
     """
@@ -101,11 +103,8 @@ def report_values(report: Any) -> dict[str, Any]:
     modes = report.coalescing_modes
     waves = report.coalescing_half_waves
     cert = report.certificate
-    out = {
-        "mach": c.mach,
-        "dynamic_pressure_pa": c.dynamic_pressure_pa,
-        "leading_edge_temperature_c": c.t_leading_c,
-        "trailing_edge_temperature_c": c.t_trailing_c,
+    out: dict[str, Any] = {i.diagnostic_key: getattr(c, i.field) for i in INPUT_NAMES}
+    out |= {
         "status": report.status.value,
         "lambda": report.lambda_now,
         "lambda_cr": report.lambda_cr,
@@ -167,7 +166,7 @@ def diagnostic_status(
 
 
 def diagnostic_array(statuses: Iterable[DiagnosticStatus], stamp: Any = None) -> DiagnosticArray:
-    """A ``DiagnosticArray``; ``stamp`` is a ``builtin_interfaces/Time`` (or None)."""
+    """Build a ``DiagnosticArray``; ``stamp`` is a ``builtin_interfaces/Time`` (or None)."""
     arr = DiagnosticArray()
     if stamp is not None:
         arr.header.stamp = stamp

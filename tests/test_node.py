@@ -112,6 +112,7 @@ def test_margin_frequencies_and_ok(running, monitor) -> None:
     assert "coalescing_modes" in d.values and "compute_time_s" in d.values
 
 
+@pytest.mark.timing
 def test_stale_at_start_and_after_silence(running, monitor) -> None:
     node, probe = running
     probe.wait_level(DiagnosticLevel.STALE)  # nothing received yet
@@ -316,6 +317,7 @@ def test_bad_override_is_a_config_error(context, config, monitor) -> None:
         )
 
 
+@pytest.mark.timing
 def test_rate_limit_coalesces_to_newest(running, monitor) -> None:
     node, probe = running
     res = node.set_parameters([Parameter("monitor.max_update_rate_hz", value=20.0)])[0]
@@ -376,6 +378,7 @@ def test_rate_limit_runs_on_steady_time_with_sim_time_and_no_clock(
         node.destroy_node()
 
 
+@pytest.mark.timing
 def test_lowering_the_timeout_while_rate_limited_gives_no_false_stale(running) -> None:
     """Inputs closed under the old settings are reopened on a parameter change."""
     node, probe = running
@@ -401,6 +404,7 @@ def test_lowering_the_timeout_while_rate_limited_gives_no_false_stale(running) -
     assert not stale, stale[0].message
 
 
+@pytest.mark.timing
 def test_one_input_at_a_time_updates_within_a_period(running, monitor) -> None:
     """Inputs at different rates: a lone new value is used after at most one rate period."""
     node, probe = running

@@ -129,6 +129,7 @@ def _stop(proc: subprocess.Popen, sig: int) -> tuple[int, float, str]:
     return rc, time.monotonic() - t0, out
 
 
+@pytest.mark.timing
 def test_cross_process_margin_and_sigint(graph, monitor) -> None:
     proc, probe = graph
     expected = monitor.update(GOOD)
@@ -152,6 +153,7 @@ def test_cross_process_margin_and_sigint(graph, monitor) -> None:
     assert "precomputed" in out and "Traceback" not in out
 
 
+@pytest.mark.timing
 def test_sigterm_during_flood_exits_cleanly(graph) -> None:
     proc, probe = graph
     t_end = time.monotonic() + 0.5
@@ -238,6 +240,7 @@ def test_stop_signal_at_any_moment_of_start_up_exits_zero(sig, phase) -> None:
     assert "Traceback" not in seen + out, seen + out
 
 
+@pytest.mark.timing
 def test_flood_10khz_on_every_input(tmp_path) -> None:
     """5 s of 10 kHz on all four inputs from a second process (``bench/flood.py``).
 

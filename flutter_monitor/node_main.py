@@ -1,0 +1,243 @@
+"""The ``flutter_monitor_node`` process: command line, ROS start-up and the executor.
+
+:func:`main` parses the command line (``--config``, ROS arguments after ``--ros-args``),
+loads the configuration and hands the node(s) to :func:`run_nodes`, which starts ROS,
+spins one single-threaded executor until SIGINT/SIGTERM and returns the exit code. Also
+process-wide helpers: :func:`limit_blas_threads` and :func:`one_line`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.node import Node
+
+from .config import ConfigError, load_config
+from .entry import startup_phase
+
+__all__ = [
+    "default_config_path",
+    "limit_blas_threads",
+    "main",
+    "one_line",
+    "run_nodes",
+]
+
+
+def default_config_path() -> Path:
+    """Locate the default configuration file.
+
+    The installed ``share/flutter_monitor/config/flutter_monitor.yaml``, else the repo's.
+    """
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        p = Path(get_package_share_directory("flutter_monitor")) / "config" / "flutter_monitor.yaml"
+        if p.is_file():
+            return p
+    except Exception:  # noqa: BLE001 - not installed with colcon: fall back to the repo
+        pass
+    return Path(__file__).resolve().parents[1] / "config" / "flutter_monitor.yaml"
+
+
+def limit_blas_threads(n: int = 1) -> int:
+    """Limit every loaded OpenBLAS to ``n`` threads; returns how many libraries were set.
+
+    The online problems are tiny (tens of modes): BLAS threads only add wake-up jitter
+    and, on a loaded 2-core machine, spin against the executor. Process-wide; done by
+    :func:`main` (not by the node class). Uses ``/proc/self/maps`` (Linux) and ctypes.
+    """
+    import ctypes
+
+    done = 0
+    try:
+        with open("/proc/self/maps") as fh:
+            paths = sorted({ln.split()[-1] for ln in fh if "openblas" in ln.lower()})
+    except OSError:
+        return 0
+    for path in paths:
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for sym in (
+            "scipy_openblas_set_num_threads64_",
+            "scipy_openblas_set_num_threads",
+            "openblas_set_num_threads64_",
+            "openblas_set_num_threads",
+        ):
+            fn = getattr(lib, sym, None)
+            if fn is not None:
+                fn(ctypes.c_int(n))
+                done += 1
+                break
+    return done
+
+
+def _ros_option(ros_args: list[str], names: tuple[str, ...]) -> list[str]:
+    """Values following any of ``names`` in the ROS arguments."""
+    out = []
+    for i, tok in enumerate(ros_args[:-1]):
+        if tok in names:
+            out.append(ros_args[i + 1])
+    return out
+
+
+def _split_ros_args(args: list[str]) -> tuple[list[str], list[str]]:
+    """(user args, ROS args) — ROS args lie between ``--ros-args`` and ``--``."""
+    user: list[str] = []
+    ros: list[str] = []
+    inside = False
+    for tok in args:
+        if tok == "--ros-args":
+            inside = True
+        elif inside and tok == "--":
+            inside = False
+        elif inside:
+            ros.append(tok)
+        else:
+            user.append(tok)
+    return user, ros
+
+
+def _node_name_from_remaps(ros_args: list[str]) -> str:
+    name = "flutter_monitor"
+    for rule in _ros_option(ros_args, ("-r", "--remap")):
+        if rule.startswith("__node:=") or rule.startswith("__name:="):
+            name = rule.split(":=", 1)[1]
+    return name
+
+
+def _namespace_from_remaps(ros_args: list[str]) -> str:
+    ns = ""
+    for rule in _ros_option(ros_args, ("-r", "--remap")):
+        if rule.startswith("__ns:="):
+            ns = rule.split(":=", 1)[1]
+    return ns
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the node until SIGINT/SIGTERM; returns the exit code (0 clean, 2 bad config).
+
+    ``argv`` excludes the program name; ROS arguments follow ``--ros-args``
+    (e.g. ``--ros-args --params-file config/flutter_monitor.yaml``). ``--config PATH``
+    is a shortcut for the same file; several ``--config`` run one node per panel
+    (:func:`flutter_monitor.node_group.run_panels`). ``--ros-args -p managed:=true`` runs
+    the lifecycle node instead (:mod:`.managed_node`).
+    """
+    try:
+        return _main(sys.argv[1:] if argv is None else list(argv))
+    except KeyboardInterrupt:  # SIGINT before rclpy took over the signals
+        return 0
+
+
+def _main(args: list[str]) -> int:
+    startup_phase("imported")
+    user, ros = _split_ros_args(args)
+    parser = argparse.ArgumentParser(
+        prog="flutter_monitor_node", description="On-line panel flutter margin monitor (ROS 2)."
+    )
+    parser.add_argument(
+        "--config",
+        type=Path,
+        action="append",
+        help="ROS-parameters YAML file (the model); repeated, one node per panel in this "
+        "process, each in its own namespace (see flutter_monitor.node_group)",
+    )
+    opts = parser.parse_args(user)
+    if opts.config and len(opts.config) > 1:
+        from .node_group import run_panels
+
+        return run_panels(opts.config, ros)
+    node_name = _node_name_from_remaps(ros)
+    params_files = _ros_option(ros, ("--params-file",))
+    config_file = opts.config[0] if opts.config else None
+    path = config_file or (Path(params_files[-1]) if params_files else default_config_path())
+    from .managed_node import node_class_for  # -p managed:=true; imports the node
+    from .node import FlutterMonitorNode
+
+    try:
+        config = load_config(path, node_name=node_name, namespace=_namespace_from_remaps(ros))
+        node_class = node_class_for(ros)
+    except ConfigError as exc:
+        print(f"flutter_monitor_node: configuration error: {one_line(exc)}", file=sys.stderr)
+        return 2
+    startup_phase("configured")
+
+    def make_node() -> list[Node]:
+        if node_class is FlutterMonitorNode:
+            startup_phase("precomputing")
+        return [node_class(config)]
+
+    return run_nodes("flutter_monitor_node", ros, make_node)
+
+
+def run_nodes(prog: str, ros: list[str], make_nodes: Callable[[], list[Node]]) -> int:
+    """Run nodes in this process until SIGINT/SIGTERM.
+
+    Starts ROS with the ROS arguments ``ros``, builds the nodes with ``make_nodes`` and
+    spins them on one single-threaded executor. Returns the exit code: 0 clean (a stop
+    request at any moment included), 2 for a ROS-argument or configuration error, 1 for
+    any other error; messages go to stderr prefixed with ``prog``.
+    """
+    import scipy.linalg  # noqa: F401 - load scipy's OpenBLAS so that it is limited too
+
+    limit_blas_threads(1)
+    try:
+        rclpy.init(args=[prog] + (["--ros-args", *ros] if ros else []))
+    except Exception as exc:  # noqa: BLE001 - rcl argument/params-file errors
+        print(f"{prog}: cannot start ROS: {_first_line(exc)}", file=sys.stderr)
+        return 2
+    nodes: list[Node] = []
+    code = 0
+    try:
+        nodes = make_nodes()
+        # The models and bases are long-lived: keep them out of the collector's scans.
+        gc.collect()
+        gc.freeze()
+        executor = SingleThreadedExecutor()
+        for node in nodes:
+            executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ConfigError as exc:
+        print(f"{prog}: configuration error: {one_line(exc)}", file=sys.stderr)
+        code = 2
+    except Exception as exc:  # noqa: BLE001
+        if rclpy.ok():
+            print(f"{prog}: error: {_first_line(exc)}", file=sys.stderr)
+            code = 1
+        # else: a signal shut the context down during start-up: a clean exit
+    finally:
+        for node in nodes:
+            node.destroy_node()
+        try:
+            rclpy.try_shutdown()
+        except _rclpy.RCLError:
+            # A stop signal's own shutdown of the context raced with this one: it is
+            # down either way.
+            if rclpy.ok():
+                raise
+    return code
+
+
+def one_line(exc: BaseException | str) -> str:
+    """Put the message on a single line (whitespace runs, newlines included, become one space)."""
+    return " ".join(str(exc).split())
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0] if text else ''}"
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,159 @@
+"""The monitor node's outputs: one publisher per output topic, fed a report at a time.
+
+:class:`NodeOutputs` creates the node's output publishers (``flutter/*`` and
+``/diagnostics``) and publishes a :class:`~.monitor.MonitorReport`'s numbers, converted
+by :mod:`msg_adapters`: a report whose outputs are not publishable
+(:attr:`~.monitor.MonitorReport.outputs_publishable`) and any non-finite number are
+withheld and counted, never published.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, MutableMapping
+from typing import Any
+
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.event_handler import PublisherEventCallbacks
+from rclpy.node import Node
+from rclpy.publisher import Publisher
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64, Float64MultiArray
+
+from msg_adapters import AdapterError, DiagnosticLevel, float64_message, frequencies_message
+
+from .monitor import MonitorReport
+from .node_diagnostics import diagnostic_message
+
+__all__ = ["OUTPUT_QOS", "NodeOutputs"]
+
+#: Outputs: reliable, so ``ros2 topic echo`` shows them with no flags.
+OUTPUT_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.RELIABLE,
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
+#: Report attribute -> (topic, message type, converter), for every report.
+_OUTPUTS: dict[str, tuple[str, type, Callable[[Any], Any]]] = {
+    "margin": ("flutter/margin", Float64, float64_message),
+    "critical_dynamic_pressure_pa": (
+        "flutter/critical_dynamic_pressure",
+        Float64,
+        float64_message,
+    ),
+    "frequencies_hz": ("flutter/frequencies", Float64MultiArray, frequencies_message),
+    "natural_frequencies_hz": (
+        "flutter/natural_frequencies",
+        Float64MultiArray,
+        frequencies_message,
+    ),
+}
+#: The robust margin's outputs, only with an ``uncertainty`` section (:mod:`.robust`).
+_ROBUST_OUTPUTS: dict[str, tuple[str, type, Callable[[Any], Any]]] = {
+    "margin_lower_bound": ("flutter/margin_lower_bound", Float64, float64_message),
+    "critical_dynamic_pressure_lower_bound_pa": (
+        "flutter/critical_dynamic_pressure_lower_bound",
+        Float64,
+        float64_message,
+    ),
+}
+
+
+class NodeOutputs:
+    """The output publishers of one monitor node.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node that owns the publishers (created here, with :data:`OUTPUT_QOS`).
+    counts : MutableMapping[str, int]
+        Counters to increment: ``margins_published`` and ``outputs_withheld``.
+    robust : bool
+        Also publish the robust lower bounds (``uncertainty`` section configured).
+    diagnostic_name : str
+        Name of the node's ``DiagnosticStatus`` (:func:`~.node_diagnostics.diagnostic_name`).
+    hardware_id : str
+        The panel's name in ``/diagnostics`` (``monitor.panel_id``).
+    """
+
+    def __init__(
+        self,
+        node: Node,
+        counts: MutableMapping[str, int],
+        robust: bool,
+        diagnostic_name: str,
+        hardware_id: str,
+    ) -> None:
+        self._counts = counts
+        self._diagnostic_name = diagnostic_name
+        self._hardware_id = hardware_id
+        outputs = {**_OUTPUTS, **(_ROBUST_OUTPUTS if robust else {})}
+        self._publishers: dict[str, tuple[Publisher, Callable[[Any], Any]]] = {
+            attr: (self._publisher(node, msg_type, topic), convert)
+            for attr, (topic, msg_type, convert) in outputs.items()
+        }
+        self._diagnostics = self._publisher(node, DiagnosticArray, "/diagnostics")
+
+    @staticmethod
+    def _publisher(node: Node, msg_type: type, topic: str) -> Publisher:
+        # No QoS event handlers: a subscriber with an incompatible QoS or type is told so
+        # on its own side, and each handler is one more entity that the executor rebuilds
+        # into its wait set on every wake-up (a third of the per-wake cost with the rclpy
+        # defaults, which matters under an input flood).
+        return node.create_publisher(
+            msg_type,
+            topic,
+            OUTPUT_QOS,
+            event_callbacks=PublisherEventCallbacks(use_default_callbacks=False),
+        )
+
+    def publish(self, report: MonitorReport) -> None:
+        """Publish the report's numbers, each finite one on its topic.
+
+        Parameters
+        ----------
+        report : MonitorReport
+            The report of one update. Not publishable: nothing goes out (one
+            ``outputs_withheld``); a non-finite number: that output is withheld (one
+            ``outputs_withheld`` each; a bound the engine cannot vouch for is NaN).
+        """
+        if not report.outputs_publishable:
+            self._counts["outputs_withheld"] += 1
+            return
+        for attr, (pub, convert) in self._publishers.items():
+            try:
+                msg = convert(getattr(report, attr))
+            except AdapterError:
+                self._counts["outputs_withheld"] += 1
+                continue
+            pub.publish(msg)
+            if attr == "margin":
+                self._counts["margins_published"] += 1
+
+    def publish_diagnostics(
+        self, level: DiagnosticLevel, message: str, values: Mapping[str, Any], stamp: Any
+    ) -> None:
+        """Publish the node's status on ``/diagnostics`` (global, whatever the namespace).
+
+        Parameters
+        ----------
+        level : DiagnosticLevel
+            The level (:func:`~.node_diagnostics.diagnostic_level`).
+        message : str
+            Its one-line message.
+        values : Mapping[str, Any]
+            The key-values (:func:`~.node_diagnostics.diagnostic_values`).
+        stamp : builtin_interfaces.msg.Time
+            The header stamp.
+        """
+        self._diagnostics.publish(
+            diagnostic_message(
+                level,
+                message,
+                values,
+                name=self._diagnostic_name,
+                hardware_id=self._hardware_id,
+                stamp=stamp,
+            )
+        )
