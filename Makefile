@@ -1,13 +1,22 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
-EXTRAS ?= ros,test,plot,colcon,bag
+EXTRAS ?= ros,test,plot,colcon,bag,lint
 PYTEST_ARGS ?=
 ROS_DOMAIN_ID ?= 42
+
+# The ROS-free core (numpy, scipy, yaml; no rclpy, no message package): mypy must be clean
+# on it and on msg_adapters. The one place that lists it.
+CORE_MODULES := materials laminate thermal mesh element assembly boundary model analysis \
+	flutter reduced monitor config envelope margin modeshape robust montecarlo atmosphere \
+	heating trajectory profile
+CORE ?= $(patsubst %,flutter_monitor/%.py,$(CORE_MODULES))
+# Errors that make typecheck still accepts elsewhere in the package (see the file).
+MYPY_BASELINE := .ci/mypy-baseline.txt
 
 # Loopback-only network: every ROS-touching target runs with these.
 ROS_ENV := ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_DOMAIN_ID=$(ROS_DOMAIN_ID) MPLBACKEND=Agg
 
-.PHONY: venv test run bench soak flood reproduce lint format clean
+.PHONY: venv test run bench soak flood reproduce lint typecheck format clean
 
 venv: $(VENV)/.installed
 
@@ -39,10 +48,14 @@ reproduce: $(VENV)/.installed
 lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check . && $(VENV)/bin/ruff format --check .
 
+typecheck: $(VENV)/.installed
+	$(VENV)/bin/mypy $(CORE) msg_adapters
+	$(PY) .ci/mypy_baseline.py $(MYPY_BASELINE) -- $(VENV)/bin/mypy
+
 format: $(VENV)/.installed
 	$(VENV)/bin/ruff format .
 	$(VENV)/bin/ruff check --fix .
 
 clean:
-	rm -rf build/ install/ log/ *.egg-info .pytest_cache .ruff_cache
+	rm -rf build/ install/ log/ *.egg-info .pytest_cache .ruff_cache .mypy_cache
 	find . -path ./$(VENV) -prune -o -name __pycache__ -type d -exec rm -rf {} +

@@ -1,4 +1,4 @@
-# flutter_monitor default panel: the paper's main model (source-paper.txt, Tables 3-8).
+# flutter_monitor default panel: the paper's main model (Kazancı and Mecitoğlu 2016, CITATION.cff; Tables 3-8).
 #
 # An eight-layer [0/90]4 cross-ply square panel, a = b = 0.3 m, t/a = 0.01,
 # all edges simply supported, flow along x (leading edge at x = 0).

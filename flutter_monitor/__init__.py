@@ -26,6 +26,10 @@ if TYPE_CHECKING:  # the names are loaded on first use (see __getattr__)
     from .monitor import FlightCondition, FlutterMonitor, MonitorReport, Status
     from .thermal import ColumnField, LinearField, UniformField
 
+#: The version, read on first use from the installed metadata (setup.py takes it from
+#: package.xml, its one place).
+__version__: str
+
 #: Public name -> the submodule that defines it. Loaded lazily (PEP 562), so that
 #: ``import flutter_monitor.entry`` stays cheap and can install the signal handlers
 #: before numpy and scipy load.
@@ -50,6 +54,9 @@ _EXPORTS = {
 
 
 def __getattr__(name: str) -> Any:
+    if name == "__version__":
+        globals()[name] = _version()
+        return globals()[name]
     module = _EXPORTS.get(name)
     if module is None:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
@@ -59,7 +66,17 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+    return sorted(set(globals()) | set(_EXPORTS) | {"__version__"})
+
+
+def _version() -> str:
+    """Return the installed distribution's version, which setup.py reads from package.xml."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version(__name__)
+    except PackageNotFoundError:  # a source tree on sys.path, not installed
+        return "0+unknown"
 
 
 __all__ = [
@@ -80,5 +97,3 @@ __all__ = [
     "load_config",
     "natural_modes",
 ]
-
-__version__ = "0.1.0"

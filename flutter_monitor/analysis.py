@@ -98,8 +98,11 @@ def modal_aero(model: PanelModel, modes: NDArray) -> NDArray:
 
 
 def aero_damping_factor(mach: float, speed_of_sound: float, form: str) -> float:
-    """``g_a / lambda_bar`` [s/m]: ``(M^2 - 2) / ((M^2 - 1) V)`` (Eq 17) or ``1 / V`` (``beta = M``,
-    Eq 18), with ``V = M c`` the flow speed."""
+    """Aerodynamic damping factor ``g_a / lambda_bar`` [s/m] of piston theory.
+
+    ``(M^2 - 2) / ((M^2 - 1) V)`` (Eq 17) or ``1 / V`` (``beta = M``, Eq 18), with
+    ``V = M c`` the flow speed.
+    """
     v = mach * speed_of_sound
     m2 = mach * mach
     return (m2 - 2.0) / ((m2 - 1.0) * v) if form == "prandtl" else 1.0 / v
@@ -150,8 +153,11 @@ def thermal_buckling_factor(model: PanelModel, field: TemperatureField) -> float
 
 
 def _tension_everywhere(n: NDArray) -> bool:
-    """True when the in-plane force tensor ``n[(Nx, Ny, Nxy), ...]`` [N/m] is positive
-    semidefinite at every Gauss point (the geometric stiffness is then too)."""
+    """Tell whether the in-plane forces ``n[(Nx, Ny, Nxy), ...]`` [N/m] are tension only.
+
+    True when the force tensor is positive semidefinite at every Gauss point (the
+    geometric stiffness is then too).
+    """
     nx, ny, nxy = n[0], n[1], n[2]
     return bool(np.all(nx >= 0.0) and np.all(ny >= 0.0) and np.all(nx * ny >= nxy * nxy))
 
@@ -188,7 +194,7 @@ def uniform_buckling_temperature(model: PanelModel) -> float:
 
 
 def _start(k: sp.spmatrix) -> NDArray:
-    """A fixed Lanczos start vector: the results are reproducible across processes."""
+    """Return a fixed Lanczos start vector, so that results are reproducible across processes."""
     return np.random.default_rng(0).standard_normal(k.shape[0])
 
 
@@ -255,7 +261,7 @@ class FlutterAnalysis:
     kappa_basis: NDArray
     modes: NDArray
     a_hat: NDArray
-    natural_shapes: NDArray | None = None
+    natural_shapes: NDArray
 
     def aeroelastic_kappa(self, lam: float) -> NDArray:
         """Eigenvalues ``mu`` of the aeroelastic problem at ``lam``, sorted, ``(n,)``."""

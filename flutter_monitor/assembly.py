@@ -59,6 +59,7 @@ class Assembler:
 
     @property
     def nnz(self) -> int:
+        """Number of stored entries of the assembled sparse matrix."""
         return int(self._indices.size)
 
     def assemble(self, element_matrices: NDArray) -> sp.csr_matrix:

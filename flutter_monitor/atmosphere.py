@@ -59,7 +59,7 @@ _GMR = G0 * M0 / R_STAR  # [K/m']
 
 
 def _layer_bases() -> tuple[NDArray, NDArray]:
-    """Base temperatures [K] and pressures [Pa] of the layers, from sea level up."""
+    """Compute the base temperatures [K] and pressures [Pa] of the layers, from sea level up."""
     t_b = [288.15]
     p_b = [101_325.0]
     for i in range(len(_H_BASE) - 1):
@@ -99,7 +99,7 @@ def geopotential_altitude_m(altitude_m: ArrayLike) -> NDArray:
 
 
 def standard_atmosphere(altitude_m: ArrayLike) -> AtmosphereState:
-    """The 1976 standard atmosphere at geometric altitude(s) ``altitude_m`` [m].
+    """Evaluate the 1976 standard atmosphere at geometric altitude(s) ``altitude_m`` [m].
 
     Raises ``ValueError`` for a non-finite altitude or one outside
     [:data:`ALTITUDE_MIN_M`, :data:`ALTITUDE_MAX_M`].

@@ -111,8 +111,11 @@ class BagSummary:
 
 
 def open_writer(path: Path, storage: str = "mcap") -> tuple[Writer, Callable[..., Any]]:
-    """An open rosbags :class:`Writer` at ``path`` (must not exist) and ``add(topic, type)``,
-    which adds a connection with the message definition of ROS 2 Jazzy."""
+    """Open a rosbags :class:`Writer` at ``path`` (which must not exist).
+
+    Returns the writer and ``add(topic, type)``, which adds a connection with the message
+    definition of ROS 2 Jazzy.
+    """
     if storage not in STORAGES:
         raise BagError(f"--storage {storage!r}: allowed: {', '.join(STORAGES)}")
     if path.exists():
@@ -257,14 +260,18 @@ class _Offline:
             counts["outputs_withheld"] += 1
             return
         t_ns = self.newest_ns
-        for topic, make, value in (
-            ("/flutter/margin", float64_message, r.margin),
-            ("/flutter/critical_dynamic_pressure", float64_message, r.critical_dynamic_pressure_pa),
-            ("/flutter/frequencies", frequencies_message, r.frequencies_hz),
-            ("/flutter/natural_frequencies", frequencies_message, r.natural_frequencies_hz),
-        ):
+        outputs: tuple[tuple[str, Callable[[], Any]], ...] = (
+            ("/flutter/margin", lambda: float64_message(r.margin)),
+            (
+                "/flutter/critical_dynamic_pressure",
+                lambda: float64_message(r.critical_dynamic_pressure_pa),
+            ),
+            ("/flutter/frequencies", lambda: frequencies_message(r.frequencies_hz)),
+            ("/flutter/natural_frequencies", lambda: frequencies_message(r.natural_frequencies_hz)),
+        )
+        for topic, make in outputs:
             try:
-                msg = make(value)
+                msg = make()
             except AdapterError:
                 counts["outputs_withheld"] += 1
                 continue
@@ -313,7 +320,10 @@ class _Offline:
 
 
 def _input_connections(reader: Reader) -> tuple[dict[int, tuple[str, str]], dict[str, str]]:
-    """(connection id -> (input, adapter type), input -> adapter type); raises BagError."""
+    """Map the bag's connections to the monitor's inputs; raise BagError on a problem.
+
+    Returns ``(connection id -> (input, adapter type), input -> adapter type)``.
+    """
     by_id: dict[int, tuple[str, str]] = {}
     types: dict[str, str] = {}
     problems = []
@@ -482,7 +492,7 @@ class _ProgressBar:
 
 
 def format_summary(s: BagSummary, output: Path) -> str:
-    """The user-facing summary of one evaluation."""
+    """Format the user-facing summary of one evaluation."""
     lines = [
         f"samples: {s.samples} input messages over {s.duration_s:.3f} s",
         f"updates: {s.updates} ({s.margins} margins written, "

@@ -8,6 +8,7 @@ does; the bag is written with ``rosbags`` (see :func:`flutter_monitor.bag.open_w
 
 from __future__ import annotations
 
+import functools
 import time
 from pathlib import Path
 from typing import Any
@@ -72,7 +73,7 @@ class BagRecorder:
                 self.node.create_subscription(
                     cls,
                     topic,
-                    lambda raw, c=conn, t=topic: self._on_message(c, t, raw),
+                    functools.partial(self._on_message, conn, topic),
                     RECORD_QOS,
                     raw=True,
                 )
@@ -83,7 +84,7 @@ class BagRecorder:
         self.counts[topic] += 1
 
     def matched(self) -> bool:
-        """True once every recorded topic has a publisher."""
+        """Tell whether every recorded topic has a publisher."""
         return all(s.get_publisher_count() > 0 for s in self._subs)
 
     def close(self) -> None:

@@ -114,6 +114,7 @@ def constrained_dofs(mesh: RectMesh, boundary: str, inplane: str = "natural") ->
         along, normal = _along_normal(edge)
         w_comps = along + normal if letter == "C" else along
         fixed += [mesh.dof(nodes, "w", c) for c in w_comps]
+        inplane_fields: tuple[str, ...]
         if letter == "C" or inplane == "immovable":
             inplane_fields = ("u", "v")
         else:
@@ -134,8 +135,11 @@ def constrained_dofs(mesh: RectMesh, boundary: str, inplane: str = "natural") ->
 
 
 def _pin_rigid(mesh: RectMesh, modes: NDArray, held: NDArray) -> list[int]:
-    """Load-free point constraints (single nodal values at mid-panel points) that remove
-    the in-plane rigid motions ``modes`` ``(n_dofs, k)`` left free by ``held``."""
+    """Choose load-free point constraints that remove the in-plane rigid motions.
+
+    Single nodal values at mid-panel points, which remove the rigid motions ``modes``
+    ``(n_dofs, k)`` left free by ``held``.
+    """
     ic, jc = mesh.nx // 2, mesh.ny // 2
     centre = ic + jc * (mesh.nx + 1)
     top = ic + mesh.ny * (mesh.nx + 1)
@@ -161,15 +165,17 @@ def _pin_rigid(mesh: RectMesh, modes: NDArray, held: NDArray) -> list[int]:
 
 
 def _edge_trace(mesh: RectMesh, edge: int) -> tuple[str, str, int, float]:
-    """Normal field, tangential field, along-edge derivative component, segment length."""
+    """Return the normal and tangential field, the along-edge derivative, the segment length."""
     if edge in (0, 1):
         return "u", "v", 2, mesh.hy
     return "v", "u", 1, mesh.hx
 
 
 def _hermite_edge_mass(h: float) -> NDArray:
-    """``int H_i H_j ds`` of the 1-D cubic Hermite functions on a segment of length ``h``
-    [m], dofs (value, slope) at each end, shape ``(4, 4)``."""
+    """Compute the 1-D cubic Hermite mass matrix ``int H_i H_j ds``, shape ``(4, 4)``.
+
+    On a segment of length ``h`` [m], with the dofs (value, slope) at each end.
+    """
     return (h / 420.0) * np.array(
         [
             [156.0, 22.0 * h, 54.0, -13.0 * h],
@@ -181,8 +187,10 @@ def _hermite_edge_mass(h: float) -> NDArray:
 
 
 def edge_spring_matrices(mesh: RectMesh, boundary: str) -> tuple[NDArray, NDArray, NDArray]:
-    """Unit edge springs on every ``S`` or ``C`` edge: ``int u_n du_n ds`` and
-    ``int u_t du_t ds`` (normal and tangential in-plane displacement) [m].
+    """Assemble unit edge springs on every ``S`` or ``C`` edge.
+
+    The springs are ``int u_n du_n ds`` and ``int u_t du_t ds`` (normal and tangential
+    in-plane displacement) [m].
 
     Returns COO triplets on the global dofs: ``index`` ``(2, k)`` (rows, columns) and the
     values of the normal and of the tangential matrix, ``(k,)`` each; times a stiffness

@@ -13,8 +13,12 @@ import logging
 import math
 import sys
 from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .config import PanelConfig
 
 __all__ = ["main"]
 
@@ -50,7 +54,7 @@ def _analyze(args: argparse.Namespace) -> int:
         print(f"flutter-monitor: analysis failed: {exc}", file=sys.stderr)
         return 3
     res = fa.flutter
-    out: dict[str, object] = {
+    out: dict[str, Any] = {  # the JSON object of --json
         "config": str(args.config),
         "t_leading_c": t_le,
         "t_trailing_c": t_te,
@@ -109,10 +113,11 @@ def _analyze(args: argparse.Namespace) -> int:
         from .plots import plot_robust_histogram
 
         mc = out.pop("_mc")
+        bound = out["critical_dynamic_pressure_lower_bound_pa"]  # None (JSON null): no bound
         plot_robust_histogram(
-            mc.q_cr,  # type: ignore[attr-defined]
-            out["critical_dynamic_pressure_lower_bound_pa"],  # type: ignore[arg-type]
-            out["critical_dynamic_pressure_pa"],  # type: ignore[arg-type]
+            mc.q_cr,
+            math.nan if bound is None else bound,
+            out["critical_dynamic_pressure_pa"],
             args.plot,
             title=f"{args.config}: {args.samples} full-order samples",
         )
@@ -154,7 +159,7 @@ def _analyze(args: argparse.Namespace) -> int:
         print(
             "aeroelastic frequencies [Hz]: "
             + "  ".join(f"{f:9.2f}" for f in out["frequencies_hz"][:6])
-        )  # type: ignore[index]
+        )
     if "uncertainty" in out:
         u = out["uncertainty"]
         assert isinstance(u, dict)
@@ -179,18 +184,18 @@ def _analyze(args: argparse.Namespace) -> int:
 
 def _robust(
     args: argparse.Namespace,
-    cfg: object,
-    out: dict[str, object],
+    cfg: PanelConfig,
+    out: dict[str, Any],
     t_le: float,
     t_te: float,
     beta: float,
 ) -> int:
-    """The robust lower bound (reduced engine, as the monitor) and the Monte Carlo check."""
+    """Add the robust lower bound (reduced engine, as the monitor) and the Monte Carlo check."""
     from .config import ConfigError
     from .monitor import FlightCondition, FlutterMonitor
 
     try:
-        mon = FlutterMonitor(cfg)  # type: ignore[arg-type]
+        mon = FlutterMonitor(cfg)
     except (ConfigError, ValueError, RuntimeError) as exc:
         print(f"flutter-monitor: the online engine cannot be built: {exc}", file=sys.stderr)
         return 3
@@ -205,7 +210,7 @@ def _robust(
         rep.critical_dynamic_pressure_lower_bound_pa
     )
     out["margin_lower_bound"] = num(rep.margin_lower_bound)
-    sec: dict[str, object] = {
+    sec: dict[str, Any] = {
         "engine": "reduced (certified), as the online monitor",
         "critical_dynamic_pressure_reduced_pa": num(rep.critical_dynamic_pressure_pa),
         "probability": unc.probability,
@@ -320,7 +325,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             from .bag import bag_main
         except ImportError as exc:
-            if getattr(exc, "name", "") and exc.name.split(".")[0] == "rosbags":
+            if (exc.name or "").split(".")[0] == "rosbags":
                 print(
                     "flutter-monitor bag: needs the rosbags package "
                     "(pip install 'flutter_monitor[bag]')",

@@ -84,7 +84,7 @@ def _finite(name: str, v: Any, *, positive: bool = False, nonneg: bool = False) 
 
 
 def _automatic(name: str, v: Any) -> float | None:
-    """An optional temperature: ``None`` or NaN (automatic), else a finite number."""
+    """Read an optional temperature: ``None`` or NaN (automatic), else a finite number."""
     if v is None or (isinstance(v, float) and math.isnan(v)):
         return None
     return _finite(name, v)
@@ -297,16 +297,20 @@ class ThermalConfig:
     @property
     def edge_tangential_stiffness(self) -> float:
         """The tangential spring stiffness in use [N/m²] (0 unless ``elastic``)."""
-        if self.inplane_edges != "elastic":
+        kn = self.edge_stiffness_n_per_m2  # set whenever ``elastic`` (__post_init__)
+        if self.inplane_edges != "elastic" or kn is None:
             return 0.0
         kt = self.edge_tangential_stiffness_n_per_m2
-        return float(self.edge_stiffness_n_per_m2 if kt is None else kt)
+        return float(kn if kt is None else kt)
 
 
 @dataclass(frozen=True)
 class DampingConfig:
-    """Optional damping. ``aerodynamic``: include Eq 17's ``dw/dt`` term;
-    ``structural_ratio``: modal viscous damping ratio ``zeta`` of every mode."""
+    """Optional damping.
+
+    ``aerodynamic``: include Eq 17's ``dw/dt`` term; ``structural_ratio``: modal viscous
+    damping ratio ``zeta`` of every mode.
+    """
 
     aerodynamic: bool = False
     structural_ratio: float = 0.0
@@ -321,6 +325,7 @@ class DampingConfig:
 
     @property
     def enabled(self) -> bool:
+        """Whether any damping is on."""
         return self.aerodynamic or self.structural_ratio > 0.0
 
 
@@ -384,14 +389,14 @@ class ReducedConfig:
             raise ConfigError(
                 f"reduced.flutter_modes: {self.flutter_modes!r} must be 0 (automatic) or >= 2"
             )
-        for n, lo, hi in (("lambda_rtol", 1e-8, 0.1), ("frequency_rtol", 1e-10, 0.1)):
-            v = _finite(f"reduced.{n}", getattr(self, n), positive=True)
-            if not lo <= v <= hi:
-                raise ConfigError(f"reduced.{n}: {v!r} must be in [{lo:g}, {hi:g}]")
-            object.__setattr__(self, n, v)
+        for n, rlo, rhi in (("lambda_rtol", 1e-8, 0.1), ("frequency_rtol", 1e-10, 0.1)):
+            r = _finite(f"reduced.{n}", getattr(self, n), positive=True)
+            if not rlo <= r <= rhi:
+                raise ConfigError(f"reduced.{n}: {r!r} must be in [{rlo:g}, {rhi:g}]")
+            object.__setattr__(self, n, r)
 
     def resolved(self, material: PlyMaterial) -> ReducedConfig:
-        """A copy with the envelope filled in from ``material`` and checked against it.
+        """Return a copy with the envelope filled in from ``material`` and checked against it.
 
         Raises :class:`ConfigError` when an explicit limit extrapolates a modulus to zero
         or below (the message names the key, its value and the limit).
@@ -438,8 +443,10 @@ SOLVERS = ("reduced", "full")
 
 @dataclass(frozen=True)
 class NodeConfig:
-    """Settings of the ROS node: thresholds and rates (changeable while running), input
-    message types and ``panel_id`` (read-only).
+    """Settings of the ROS node.
+
+    Thresholds and rates (changeable while running), input message types and
+    ``panel_id`` (read-only).
 
     ``panel_id``: the panel's name in ``/diagnostics`` (``hardware_id``); empty (default)
     means the node's name. ``solver``: ``"reduced"`` (default: the certified reduced
@@ -606,6 +613,7 @@ class PanelConfig:
 
     @property
     def stress_free_temperature_c(self) -> float:
+        """Stress-free temperature in use [°C] (default: the first table temperature)."""
         t = self.thermal.stress_free_temperature_c
         return self.material.temperatures_c[0] if t is None else t
 
@@ -710,8 +718,10 @@ def config_from_parameters(flat: dict[str, Any]) -> MonitorConfig:
 
 
 class _Loader(yaml.SafeLoader):
-    """Safe YAML loader that reads ``62.0e9`` and ``3e-1`` as floats (YAML 1.2, as ROS does);
-    plain PyYAML follows YAML 1.1 and would read them as strings."""
+    """Safe YAML loader that reads ``62.0e9`` and ``3e-1`` as floats.
+
+    As YAML 1.2 and ROS do; plain PyYAML follows YAML 1.1 and would read them as strings.
+    """
 
 
 _Loader.add_implicit_resolver(

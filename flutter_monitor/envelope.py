@@ -42,8 +42,11 @@ _MODULI = ("e1_pa", "e2_pa", "g12_pa")
 
 
 def _crossing(material: PlyMaterial, share: float) -> tuple[float, float, str, str]:
-    """Lowest and highest temperature [°C] at which every modulus stays above ``share`` of
-    its end-of-table value, and the modulus that sets each limit."""
+    """Find the temperature range [°C] where every modulus keeps ``share`` of its value.
+
+    Returns the lowest and highest temperature at which every modulus stays above
+    ``share`` of its end-of-table value, and the modulus that sets each limit.
+    """
     t = np.asarray(material.temperatures_c)
     lo, hi, lo_name, hi_name = -math.inf, math.inf, "", ""
     for name in _MODULI:
@@ -62,9 +65,11 @@ def _crossing(material: PlyMaterial, share: float) -> tuple[float, float, str, s
 
 
 def modulus_limits(material: PlyMaterial) -> tuple[float, float, str, str]:
-    """Temperatures [°C] beyond which a linearly extrapolated modulus is ``<= 0``:
-    ``(lowest, highest, modulus name at the low end, at the high end)``; ``-inf`` / ``inf``
-    and an empty name where no modulus reaches zero."""
+    """Find the temperatures [°C] beyond which a linearly extrapolated modulus is ``<= 0``.
+
+    Returns ``(lowest, highest, modulus name at the low end, at the high end)``;
+    ``-inf`` / ``inf`` and an empty name where no modulus reaches zero.
+    """
     return _crossing(material, 0.0)
 
 
@@ -105,8 +110,11 @@ class Envelope:
         return [(lo, lo), (hi, hi), (lo, lo + g), (lo + g, lo), (hi - g, hi), (hi, hi - g)]
 
     def training_fields(self) -> list[TemperatureField]:
-        """Snapshot fields of the reduced basis: uniform low, middle, high, and the
-        steepest gradients both ways at a quarter and three quarters of the range."""
+        """Snapshot fields of the reduced basis.
+
+        Uniform low, middle, high, and the steepest gradients both ways at a quarter and
+        three quarters of the range.
+        """
         lo, hi, g = self.t_min_c, self.t_max_c, self.gradient_max_c
         mid = 0.5 * (lo + hi)
         fields: list[TemperatureField] = [UniformField(lo), UniformField(mid), UniformField(hi)]
@@ -117,8 +125,11 @@ class Envelope:
         return fields
 
     def validation_fields(self, n_random: int = 7, seed: int = 0) -> list[LinearField]:
-        """Certification fields: every corner, the centre, and ``n_random`` seeded random
-        fields (uniform and gradient, alternately) inside the envelope."""
+        """Return the certification fields.
+
+        Every corner, the centre, and ``n_random`` seeded random fields (uniform and
+        gradient, alternately) inside the envelope.
+        """
         out = [LinearField(a, b) for a, b in self.corners()]
         mid = 0.5 * (self.t_min_c + self.t_max_c)
         out.append(LinearField(mid, mid))

@@ -196,8 +196,10 @@ class _Sample:
 
 
 def _eig(h: NDArray, vectors: bool = True) -> tuple[NDArray, NDArray | None]:
-    """Eigenvalues ``(n,)`` and complex right eigenvectors ``(n, n)`` of a real matrix
-    (LAPACK ``dgeev``, unpacked from its real storage of conjugate pairs)."""
+    """Compute eigenvalues ``(n,)`` and complex right eigenvectors ``(n, n)`` of a real matrix.
+
+    LAPACK ``dgeev``, unpacked from its real storage of conjugate pairs.
+    """
     wr, wi, _, vr, info = _dgeev(h, compute_vl=0, compute_vr=int(vectors))
     if info != 0:
         raise np.linalg.LinAlgError(f"dgeev failed (info={info})")
@@ -234,8 +236,10 @@ def _inverse(x: NDArray) -> NDArray | None:
 
 
 def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) -> _Sample | None:
-    """Diagonalise ``H(lam) = diag + lam A_hat`` and bound its eigenvalues nearby
-    (module docstring); ``None`` for a numerically defective sample."""
+    """Diagonalise ``H(lam) = diag + lam A_hat`` and bound its eigenvalues nearby.
+
+    See the module docstring; ``None`` for a numerically defective sample.
+    """
     h = diag + lam * a_hat
     mu_c, x = _eig(h)
     assert x is not None
@@ -290,8 +294,10 @@ _PAIR_SCALES = np.logspace(-4.0, 4.0, 17)
 def _pair_reach(
     diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float, pair: NDArray
 ) -> float:
-    """Reach at ``lam`` with the pair ``pair`` (two eigenvalues near an exceptional point)
-    kept as a 2x2 block of a real Schur form instead of being diagonalised.
+    """Compute the reach at ``lam`` with the pair ``pair`` kept as a Schur block.
+
+    The pair (two eigenvalues near an exceptional point) is kept as a 2x2 block of a
+    real Schur form instead of being diagonalised.
 
     Near an exceptional point the pair's eigenvectors are nearly parallel, so the discs of
     :func:`_expand` shrink to nothing on both sides of it and the scan could not step
@@ -409,8 +415,11 @@ def _disc_reaches(
     kmax: float,
     exempt: NDArray | None = None,
 ) -> NDArray:
-    """:func:`_safe_reaches` on the disc data: centres ``c``, centre rates ``bdiag``,
-    round-off ``nu``, radius rates ``a`` and ``g``, all ``(n,)``."""
+    """Apply :func:`_safe_reaches` to the disc data.
+
+    Centres ``c``, centre rates ``bdiag``, round-off ``nu``, radius rates ``a`` and
+    ``g``, all ``(n,)``.
+    """
     bd = np.abs(bdiag)
     ac = np.abs(c)
     h1 = _quad_reach(g, bd + a, c.real - (kmax + nu))
@@ -440,13 +449,15 @@ def _disc_reaches(
 
 
 def _reach(s: _Sample, tol: float, kmax: float, exempt: NDArray) -> float:
-    """Largest ``|h|`` over which every disc of ``s`` is safe, the pair ``exempt`` apart
-    (:func:`_safe_reaches`)."""
+    """Find the largest ``|h|`` over which every disc of ``s`` is safe.
+
+    The discs of the pair ``exempt`` are not checked (:func:`_safe_reaches`).
+    """
     return float(min(s.h_e, _safe_reaches(s, tol, kmax, exempt).min()))
 
 
 def _pair(s: _Sample, tol: float, kmax: float) -> NDArray | None:
-    """Indices of the significant eigenvalues of ``s`` and their conjugates (``None``)."""
+    """Return the indices of the significant eigenvalues of ``s`` and their conjugates (or None)."""
     mu = s.mu
     sig = (np.abs(mu.imag) > tol * np.abs(mu)) & (mu.real <= kmax)
     if not np.any(sig):
@@ -522,15 +533,18 @@ class _Search:
         self.diag = np.diag(kappa)
 
     def sample(self, lam: float) -> _Sample | None:
-        """The expansion at ``lam`` (:func:`_expand`)."""
+        """Evaluate the expansion at ``lam`` (:func:`_expand`), counting it."""
         self.evaluations += 1
         return _expand(self.diag, self.a_hat, float(lam), self.tol, self.kmax)
 
     def members(
         self, ref: _Sample, pair: NDArray, lam: float, vectors: bool = False
     ) -> tuple[NDArray, NDArray | None]:
-        """Eigenvalues ``(2,)`` and eigenvectors ``(n, 2)`` at ``lam`` of the pair that holds
-        the discs ``pair`` of ``ref`` (the two nearest to their centres)."""
+        """Follow the pair that holds the discs ``pair`` of ``ref`` to ``lam``.
+
+        Returns its eigenvalues ``(2,)`` and eigenvectors ``(n, 2)`` at ``lam`` (the two
+        nearest to the discs' centres).
+        """
         self.evaluations += 1
         mu, x = _eig(self.diag + lam * self.a_hat, vectors)
         centres, _ = ref.discs(lam - ref.lam)
@@ -539,9 +553,12 @@ class _Search:
 
 
 def _pick_pair(mu: NDArray, near: NDArray | None, dist: NDArray | None = None) -> NDArray:
-    """Indices (sorted) of the pair among eigenvalues ``mu`` nearest to ``near`` ``(2,)``
-    (or by the distances ``dist``): the nearest one, and its conjugate if it is complex,
-    else the nearest other eigenvalue (a conjugate pair is never split)."""
+    """Pick the pair among eigenvalues ``mu`` nearest to ``near`` ``(2,)``.
+
+    Returns the sorted indices (by ``near``, or by the distances ``dist``) of the nearest
+    eigenvalue and its conjugate if it is complex, else of the nearest other eigenvalue
+    (a conjugate pair is never split).
+    """
     if dist is None:
         assert near is not None
         dist = np.min(np.abs(mu[:, None] - near[None, :]), axis=1)
@@ -578,8 +595,10 @@ def coalescence_boundary(
     natural: NDArray | None = None,
     max_evaluations: int = 2000,
 ) -> FlutterResult:
-    """Certified smallest ``lambda`` where a pair of ``diag(kappa) + lambda A_hat`` turns
-    significantly complex, reported where that pair coalesced (module docstring).
+    """Find the certified onset of coalescence flutter of ``diag(kappa) + lambda A_hat``.
+
+    The certified smallest ``lambda`` where a pair turns significantly complex, reported
+    where that pair coalesced (module docstring).
 
     Parameters
     ----------
@@ -670,12 +689,12 @@ def coalescence_boundary(
             # An exceptional point at this very sample: try nearer ones.
             step = 0.5 * (lam - cert)
             continue
-        pair = _pair(s, tol, kmax)
-        if pair is not None:
-            r_p = _reach(s, tol, kmax, pair) if pair.size == 2 else 0.0
-            sig = (s, pair, max(r_p, 0.0))
+        found = _pair(s, tol, kmax)
+        if found is not None:
+            r_p = _reach(s, tol, kmax, found) if found.size == 2 else 0.0
+            sig = (s, found, max(r_p, 0.0))
             anchor = s.lam - max(r_p, 0.0)
-            track = [(s.lam, s.mu[pair])] if pair.size == 2 else []
+            track = [(s.lam, s.mu[found])] if found.size == 2 else []
             islands = [iv for iv in islands if iv[0] < lam]
             continue
         r = max(s.reach, 0.0)
@@ -717,7 +736,7 @@ def coalescence_boundary(
 
 
 def _nearest(track: list[tuple[float, NDArray]], lam: float) -> NDArray:
-    """The tracked pair's eigenvalues at the tracked sample nearest to ``lam``."""
+    """Return the tracked pair's eigenvalues at the tracked sample nearest to ``lam``."""
     return min(track, key=lambda t: abs(t[0] - lam))[1]
 
 
@@ -824,8 +843,11 @@ def _result(
     certified: bool,
     lam_sig: float,
 ) -> FlutterResult:
-    """The onset at ``lam_cr`` of the pair with eigenvalues ``mu_cr`` ``(2,)`` and
-    eigenvectors ``x_cr`` ``(n, 2)`` there (natural mode numbers by overlap)."""
+    """Build the onset at ``lam_cr`` of the pair found there.
+
+    The pair has eigenvalues ``mu_cr`` ``(2,)`` and eigenvectors ``x_cr`` ``(n, 2)`` at
+    ``lam_cr``; its natural mode numbers come from the overlap.
+    """
     w = _weights(x_cr, natural)
     modes = tuple(sorted(int(i) + 1 for i in np.argsort(w)[::-1][:2]))
     return FlutterResult(

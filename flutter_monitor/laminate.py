@@ -81,7 +81,7 @@ def _qbar_basis(theta_rad: float) -> NDArray:
 
 
 def transformed_stiffness(q: ArrayLike, theta_deg: float) -> NDArray:
-    """Transformed ply stiffness ``Qbar`` (Eq 7), shape ``(3, 3) + q.shape[1:]`` [Pa].
+    """Rotate the ply stiffness to ``Qbar`` (Eq 7), shape ``(3, 3) + q.shape[1:]`` [Pa].
 
     ``q`` holds ``(Q11, Q12, Q22, Q66)`` along its first axis.
     """
@@ -131,6 +131,6 @@ def thermal_resultant_matrices(layup_deg: ArrayLike, thickness_m: float) -> NDAr
 
 
 def abd_matrix(props: PlyProperties, layup_deg: ArrayLike, thickness_m: float) -> NDArray:
-    """``[[A, B], [B, D]]`` (Eq 10-11), shape ``(6, 6) + T.shape``."""
+    """Compute the laminate stiffness ``[[A, B], [B, D]]`` (Eq 10-11), ``(6, 6) + T.shape``."""
     g = layup_matrices(layup_deg, thickness_m)
     return np.einsum("pij,p...->ij...", g, reduced_stiffness(props))

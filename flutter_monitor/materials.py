@@ -26,14 +26,6 @@ class MaterialRangeError(ValueError):
     """The material table gives a physically impossible ply at some temperature."""
 
 
-def _interp_extrap(x: NDArray, xp: NDArray, fp: NDArray) -> NDArray:
-    """Piecewise-linear interpolation with linear extrapolation from the end segments."""
-    idx = np.clip(np.searchsorted(xp, x, side="right") - 1, 0, xp.size - 2)
-    x0 = xp[idx]
-    slope = (fp[idx + 1] - fp[idx]) / (xp[idx + 1] - xp[idx])
-    return fp[idx] + slope * (x - x0)
-
-
 def _integral_extrap(x: NDArray, xp: NDArray, fp: NDArray, x_ref: float) -> NDArray:
     """Integral from ``x_ref`` to ``x`` of the piecewise-linear, linearly extrapolated ``fp``.
 
@@ -225,11 +217,11 @@ class PlyMaterial:
         temperature; equal to ``alpha * dT`` for a constant coefficient (Eq 9).
         """
         t = np.asarray(temperature_c, dtype=float)
-        tp = np.asarray(self.temperatures_c)
+        tab = self._table
         out = np.zeros((2,) + t.shape)
-        for i, vals in enumerate((self.alpha1_per_c, self.alpha2_per_c)):
-            if any(vals):  # an all-zero table (the default) gives no strain
-                out[i] = _integral_extrap(t, tp, np.asarray(vals), reference_c)
+        for i, vals in enumerate(tab[5:7]):  # alpha1, alpha2
+            if np.any(vals):  # an all-zero table (the default) gives no strain
+                out[i] = _integral_extrap(t, tab[0], vals, reference_c)
         return out
 
     def reference_rigidity_factor(self) -> float:

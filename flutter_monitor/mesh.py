@@ -56,14 +56,17 @@ class RectMesh:
 
     @property
     def n_nodes(self) -> int:
+        """Number of nodes."""
         return (self.nx + 1) * (self.ny + 1)
 
     @property
     def n_elements(self) -> int:
+        """Number of elements."""
         return self.nx * self.ny
 
     @property
     def n_dofs(self) -> int:
+        """Number of dofs of the whole mesh (before constraints)."""
         return DOFS_PER_NODE * self.n_nodes
 
     @cached_property
@@ -96,8 +99,10 @@ class RectMesh:
         return dofs.reshape(self.n_elements, 48)
 
     def dof(self, node: NDArray | int, field: str, component: int) -> NDArray:
-        """Global dof numbers of ``field`` component ``component`` (0 value, 1 d/dx, 2 d/dy,
-        3 d2/dxdy) at ``node``."""
+        """Global dof numbers of ``field`` component ``component`` at ``node``.
+
+        Components: 0 value, 1 d/dx, 2 d/dy, 3 d2/dxdy.
+        """
         return DOFS_PER_NODE * np.asarray(node) + 4 * FIELDS.index(field) + component
 
     def edge_nodes(self, edge: int) -> NDArray:
@@ -116,5 +121,5 @@ class RectMesh:
 
     @cached_property
     def column_x(self) -> NDArray:
-        """x of the element-column boundaries, shape ``(nx + 1,)`` [m]."""
+        """X of the element-column boundaries, shape ``(nx + 1,)`` [m]."""
         return np.linspace(0.0, self.length_m, self.nx + 1)

@@ -88,6 +88,7 @@ class PanelModel:
 
     @property
     def length_m(self) -> float:
+        """Panel length ``a`` [m] (streamwise)."""
         return self.config.plate.length_m
 
     @property
@@ -226,8 +227,10 @@ class PanelModel:
 
     @cached_property
     def membrane_stiffness_pieces(self) -> tuple[sp.csr_matrix, ...]:
-        """Every ``K_m[zone, p]``, ordered ``(column, half, component)`` (``nx * 8`` of them):
-        ``K_m = sum Q_p(zone) K_m[zone, p] + membrane_restraint``."""
+        """Every ``K_m[zone, p]``, ordered ``(column, half, component)`` (``nx * 8`` of them).
+
+        ``K_m = sum Q_p(zone) K_m[zone, p] + membrane_restraint``.
+        """
         nx = self.mesh.nx
         return tuple(
             self.membrane_stiffness_component(i, h, p)
@@ -244,9 +247,11 @@ class PanelModel:
 
     @cached_property
     def membrane_load_pieces(self) -> NDArray:
-        """``F[zone, k]``: membrane load per unit resultant ``R_k`` of one zone, shape
-        ``(n_membrane, nx, 2, 6)`` [m] (``k`` in ``(N_x, N_y, N_xy, M_x, M_y, M_xy)``):
-        ``f = sum R_k(zone) F[zone, k]``."""
+        """``F[zone, k]``: membrane load per unit resultant ``R_k`` of one zone [m].
+
+        Shape ``(n_membrane, nx, 2, 6)``, ``k`` in ``(N_x, N_y, N_xy, M_x, M_y, M_xy)``:
+        ``f = sum R_k(zone) F[zone, k]``.
+        """
         _, asm, _ = self._membrane
         nx = self.mesh.nx
         out = np.zeros((asm.n_dofs, nx, 2, 6))
@@ -261,8 +266,11 @@ class PanelModel:
 
     @cached_property
     def substructure_strain(self) -> NDArray:
-        """In-plane strain of the frame ``(eps_x, eps_y, gamma_xy)`` from the stress-free to
-        the substructure temperature [-] (:class:`~flutter_monitor.config.ThermalConfig`)."""
+        """In-plane strain of the frame ``(eps_x, eps_y, gamma_xy)`` [-].
+
+        From the stress-free to the substructure temperature
+        (:class:`~flutter_monitor.config.ThermalConfig`).
+        """
         cfg = self.config
         t_s, t0 = cfg.substructure_temperature_c, cfg.stress_free_temperature_c
         if cfg.thermal.inplane_edges == "free" or t_s == t0:
@@ -278,9 +286,11 @@ class PanelModel:
         return np.linalg.solve(a, n_t[:3])
 
     def membrane_zone_values(self, field: TemperatureField) -> tuple[NDArray, NDArray]:
-        """Zone values of the membrane problem at ``field``: the ply stiffnesses ``Q_p``
-        ``(4, nx, 2)`` [Pa] and the thermal resultants relative to the frame
-        ``R = [N_T; M_T] - C [eps_frame; 0]`` ``(6, nx, 2)`` [N/m, N]."""
+        """Evaluate the zone values of the membrane problem at ``field``.
+
+        The ply stiffnesses ``Q_p`` ``(4, nx, 2)`` [Pa] and the thermal resultants relative
+        to the frame ``R = [N_T; M_T] - C [eps_frame; 0]`` ``(6, nx, 2)`` [N/m, N].
+        """
         t = field.column_edges(self.mesh.nx)
         q = reduced_stiffness(self.material.properties(t))
         eps = self.material.thermal_strain(t, self.config.stress_free_temperature_c)
@@ -297,8 +307,10 @@ class PanelModel:
         return q, r
 
     def membrane_system(self, field: TemperatureField) -> tuple[sp.csr_matrix, NDArray]:
-        """The membrane stiffness ``K_m`` [N/m] and load ``f`` [N] at ``field``, assembled
-        element by element (equal to the combinations of the pieces, see the tests)."""
+        """Assemble the membrane stiffness ``K_m`` [N/m] and load ``f`` [N] at ``field``.
+
+        Element by element (equal to the combinations of the pieces, see the tests).
+        """
         return self._membrane_operators(*self.membrane_zone_values(field))
 
     def _membrane_operators(self, q: NDArray, r: NDArray) -> tuple[sp.csr_matrix, NDArray]:

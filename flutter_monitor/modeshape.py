@@ -100,9 +100,11 @@ def half_waves(model: PanelModel, modes: NDArray, max_wave: int = 12) -> NDArray
 
 
 def dominant_half_waves(coefficients: NDArray) -> NDArray:
-    """``(m, n)`` of the largest ``|c_mn|`` for coefficients ``(n_modes, M, N)`` from
-    :func:`sine_coefficients` (which are linear in the mode, so those of a basis give any
-    combination's), shape ``(n_modes, 2)``, int."""
+    """Name each mode by the ``(m, n)`` of its largest ``|c_mn|``, shape ``(n_modes, 2)``, int.
+
+    ``coefficients`` ``(n_modes, M, N)`` come from :func:`sine_coefficients` (which are
+    linear in the mode, so those of a basis give any combination's).
+    """
     c = np.abs(coefficients)
     k, n_m, n_n = c.shape
     flat = np.argmax(c.reshape(k, n_m * n_n), axis=1)

@@ -9,7 +9,8 @@ Online (:meth:`FlutterMonitor.update`), for Mach ``M``, dynamic pressure
 
 1. evaluate the ply stiffness at the column-edge temperatures (Eq 12) and
    combine the precomputed zone stiffnesses (Eq 10-11);
-2. solve the reduced structural eigenproblem (natural frequencies);
+2. solve the reduced structural eigenproblem (natural frequencies; the full-order one
+   with ``monitor.solver: full``);
 3. search the undamped coalescence boundary ``lambda_cr`` (Eq 31) with the
    certified search of :mod:`flutter_monitor.flutter` in the flutter basis that
    the offline certification chose for the panel (:mod:`flutter_monitor.reduced`),
@@ -32,6 +33,7 @@ import enum
 import logging
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -269,7 +271,7 @@ class FlutterMonitor:
         return _with_time(report, time.perf_counter() - t0)
 
     def _evaluate(self, c: FlightCondition, field: TemperatureField | None) -> MonitorReport:
-        """The pipeline: properties -> modal problem -> boundary -> frequencies -> report."""
+        """Run the pipeline: properties -> modal problem -> boundary -> frequencies -> report."""
         cfg = self.config
         model = self.model
         warnings: list[str] = []
@@ -278,6 +280,7 @@ class FlutterMonitor:
                 f"mach {c.mach:.3g} < {LOW_MACH_WARNING}: piston theory is outside its usual range"
             )
         # 1. Properties at the nx + 1 column boundaries (Eq 12-13); zones share them.
+        to_zones: Callable[[NDArray], NDArray]
         if field is None:
             t_le, t_te = float(c.t_leading_c), float(c.t_trailing_c)
             field_: TemperatureField = LinearField(t_le, t_te)
@@ -337,8 +340,11 @@ class FlutterMonitor:
             g_hat = self._reduced_g_hat(prob.phi_f, float(c.mach)) if damped else None
             g_w = self._reduced_g_hat(prob.phi_w, float(c.mach)) if damped else None
 
+            sines = self._basis_sines
+            assert sines is not None  # set together with self.reduced in __init__
+
             def names(js: list[int]) -> NDArray:
-                coef = np.tensordot(prob.modes[:, js].T, self._basis_sines, axes=1)
+                coef = np.tensordot(prob.modes[:, js].T, sines, axes=1)
                 return dominant_half_waves(coef)
 
         else:
@@ -354,7 +360,7 @@ class FlutterMonitor:
             shapes = fa.natural_shapes
 
             def names(js: list[int]) -> NDArray:
-                return mode_half_waves(model, shapes[:, js])  # type: ignore[index]
+                return mode_half_waves(model, shapes[:, js])
 
         natural = model.omega_ref * np.sqrt(np.maximum(kappa[:N_REPORTED], 0.0)) / (2 * np.pi)
 

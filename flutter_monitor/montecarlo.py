@@ -28,9 +28,10 @@ _TABLES = {"e1": "e1_pa", "e2": "e2_pa", "g12": "g12_pa", "nu12": "nu12"}
 
 
 def perturbed_config(cfg: PanelConfig, dp: NDArray) -> PanelConfig:
-    """``cfg`` with the parameters moved by ``dp`` (order of
-    :func:`~flutter_monitor.robust.parameter_names`: relative changes of E1, E2, G12, nu12,
-    thickness, density, then ply-angle changes [deg]). The uncertainty section is dropped.
+    """Return ``cfg`` with the parameters moved by ``dp`` and no uncertainty section.
+
+    ``dp`` is in the order of :func:`~flutter_monitor.robust.parameter_names`: relative
+    changes of E1, E2, G12, nu12, thickness, density, then ply-angle changes [deg].
 
     Raises ``ValueError`` (e.g. :class:`~flutter_monitor.config.ConfigError`) for an
     unphysical panel.
@@ -41,7 +42,6 @@ def perturbed_config(cfg: PanelConfig, dp: NDArray) -> PanelConfig:
         key: tuple(v * (1.0 + dp[i]) for v in getattr(mat, key))
         for i, key in enumerate(_TABLES.values())
     }
-    changes["density_kg_m3"] = mat.density_kg_m3 * (1.0 + dp[5])
     plate = replace(
         cfg.plate,
         thickness_m=cfg.plate.thickness_m * (1.0 + dp[4]),
@@ -49,23 +49,25 @@ def perturbed_config(cfg: PanelConfig, dp: NDArray) -> PanelConfig:
     )
     return replace(
         cfg,
-        material=replace(mat, **changes),
+        material=replace(mat, density_kg_m3=mat.density_kg_m3 * (1.0 + dp[5]), **changes),
         plate=plate,
         uncertainty=replace(cfg.uncertainty, enabled=False),
     )
 
 
 def full_q_cr(cfg: PanelConfig, field: TemperatureField, beta: float) -> tuple[float, object]:
-    """Full-order ``q_cr`` [Pa] (physical: it does not depend on the ``D_ref``
-    convention) and the onset pair named by the half-wave numbers ``((m, n), (m, n))`` of
-    its natural modes (``None`` without an onset; natural mode numbers swap where two
-    modes cross, half-waves do not)."""
+    """Compute the full-order ``q_cr`` [Pa] and the onset pair by half-wave numbers.
+
+    ``q_cr`` is physical: it does not depend on the ``D_ref`` convention. The pair is
+    named by the half-wave numbers ``((m, n), (m, n))`` of its natural modes (``None``
+    without an onset; natural mode numbers swap where two modes cross, half-waves do not).
+    """
     model = PanelModel(cfg)
     fa = flutter_analysis(model, field)
     res = fa.flutter
     lam = res.lambda_cr if res.found else res.lambda_max
     pair = None
-    if res.modes and fa.natural_shapes is not None:
+    if res.modes:
         hw = half_waves(model, fa.natural_shapes[:, [j - 1 for j in res.modes]])
         pair = tuple(sorted((int(m), int(n)) for m, n in hw))
     return float(model.q_from_lambda(lam, beta)), pair

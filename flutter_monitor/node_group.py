@@ -121,8 +121,11 @@ def create_panel_nodes(
 
 
 def _without_namespace_remap(ros_args: list[str]) -> tuple[list[str], str]:
-    """(ROS args without ``-r __ns:=X``, ``X`` or ``""``): a global ``__ns`` remap would put
-    every panel in the same namespace, so it becomes the panels' common prefix instead."""
+    """Take a global ``-r __ns:=X`` remap out of the ROS arguments.
+
+    Returns (the other ROS arguments, ``X`` or ``""``): a global ``__ns`` remap would put
+    every panel in the same namespace, so it becomes the panels' common prefix instead.
+    """
     out: list[str] = []
     prefix = ""
     i = 0

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 if TYPE_CHECKING:
     from .analysis import FlutterAnalysis
@@ -115,7 +115,7 @@ def _w_grid(model: PanelModel, vec: NDArray) -> NDArray:
 def flutter_mode_shapes(
     model: PanelModel, fa: FlutterAnalysis, below: float = 0.97
 ) -> list[tuple[str, NDArray]]:
-    """The two coalescing aeroelastic modes and the flutter mode (paper Fig 6).
+    """Reconstruct the two coalescing aeroelastic modes and the flutter mode (paper Fig 6).
 
     Returns ``[(label, w_grid), ...]``: the eigenvectors ``x`` of
     ``diag(kappa) + lambda A_hat`` (Eq 30) of the two coalescing modes at
@@ -196,7 +196,7 @@ def plot_aspect_ratio(
 
 
 def plot_temperature(
-    series: Sequence[tuple[str, Sequence[float], Sequence[float], str]],
+    series: Sequence[tuple[str, ArrayLike, ArrayLike, str]],
     path: str | Path,
 ) -> Path:
     """``lambda_cr`` against (mean) panel temperature [°C]; ``series`` = (label, T, λcr, style)."""
@@ -294,8 +294,11 @@ def plot_stability_map(
 def plot_robust_histogram(
     q_cr: NDArray, bound_pa: float, nominal_pa: float, path: str | Path, title: str = ""
 ) -> Path:
-    """Histogram of Monte Carlo ``q_cr`` samples [Pa] with the robust lower bound and the
-    nominal ``q_cr`` marked (and the share of samples below the bound)."""
+    """Plot the histogram of Monte Carlo ``q_cr`` samples [Pa].
+
+    The robust lower bound and the nominal ``q_cr`` are marked (and the share of samples
+    below the bound).
+    """
     plt = _pyplot()
     q = np.asarray(q_cr, dtype=float)
     fig, ax = plt.subplots(figsize=_SMALL)

@@ -89,7 +89,7 @@ class FlightProfile:
         return int(math.floor(self.duration_s * self.rate_hz + 1e-9)) + 1
 
     def at(self, t: float) -> FlightCondition:
-        """The condition at profile time ``t`` [s] (clamped to the ends)."""
+        """Return the condition at profile time ``t`` [s] (clamped to the ends)."""
 
         def f(y: np.ndarray) -> float:
             return float(np.interp(t, self.t_s, y))
@@ -122,8 +122,10 @@ def _num(name: str, v: Any) -> float:
 
 
 def _waypoints(name: str, points: Any, keys: tuple[str, ...]) -> dict[str, list[float]]:
-    """The columns of ``name.points``, a list of >= 2 mappings each with exactly ``keys``
-    (finite numbers); errors name the waypoint and the key."""
+    """Read the columns of ``name.points``; errors name the waypoint and the key.
+
+    ``points`` is a list of >= 2 mappings, each with exactly ``keys`` (finite numbers).
+    """
     if not isinstance(points, list) or len(points) < 2:
         raise ProfileError(f"{name}.points: {points!r} must be a list of >= 2 waypoints")
     cols: dict[str, list[float]] = {k: [] for k in keys}

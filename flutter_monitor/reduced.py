@@ -21,9 +21,10 @@ coefficients ``Q_p(T)``; its lowest ``m = flutter_modes`` modes, enriched with
 **Certification** (:func:`build_certified_model`). The full path
 (:func:`~flutter_monitor.analysis.flutter_analysis`) is run at the envelope's
 validation fields (corners, centre and seeded random uniform and gradient fields).
-``m`` starts two modes above the highest natural mode that takes part in any of
-those onsets, and the basis grows until, on every validation field, the reduced
-onset is found exactly where the full one is, ``lambda_cr`` agrees within
+Unless ``reduced.flutter_modes`` fixes it, ``m`` starts one mode above the highest
+natural mode that takes part in any of those onsets (at least 4) and grows by two while
+``lambda_cr`` misses; the basis grows until, on every validation field, the reduced
+search finds an onset exactly where the full one does, ``lambda_cr`` agrees within
 ``reduced.lambda_rtol`` and the first six natural frequencies within
 ``reduced.frequency_rtol``. The worst errors are the model's
 :class:`Certificate`. If ``reduced.max_size`` is reached first,
@@ -34,7 +35,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,8 +77,10 @@ BUCKLING_SHARE = 0.9
 
 
 class CertificationError(ConfigError):
-    """The reduced model cannot meet its accuracy targets within ``reduced.max_size``
-    (a configuration error: the message names the parameter and what to change)."""
+    """The reduced model cannot meet its accuracy targets within ``reduced.max_size``.
+
+    A configuration error: the message names the parameter and what to change.
+    """
 
 
 @dataclass(frozen=True)
@@ -163,6 +166,7 @@ class ReducedModel:
 
     @property
     def size(self) -> int:
+        """Number of basis vectors ``r``."""
         return int(self.basis.shape[1])
 
     def stiffness(self, zone_q: NDArray) -> NDArray:
@@ -210,8 +214,10 @@ class ReducedModel:
         )
 
     def flutter(self, prob: OnlineProblem, cfg: FlutterConfig) -> FlutterResult:
-        """Certified coalescence search (:func:`~flutter_monitor.flutter.coalescence_boundary`)
-        in the flutter basis of ``prob``."""
+        """Search the flutter basis of ``prob`` for the certified coalescence onset.
+
+        See :func:`~flutter_monitor.flutter.coalescence_boundary`.
+        """
         return coalescence_boundary(
             prob.kappa_f,
             prob.a_f,
@@ -243,9 +249,11 @@ def _ritz_enriched(kappa: NDArray, krylov: NDArray, m: int) -> tuple[NDArray, ND
 def snapshots(
     model: PanelModel, envelope: Envelope, snapshot_modes: int, krylov_modes: int
 ) -> tuple[NDArray, NDArray]:
-    """Snapshots at each training field of ``envelope``: the lowest ``snapshot_modes``
-    structural modes (with thermal prestress where the panel is restrained and not
-    buckled) and two Krylov blocks ``(K^-1 A)^j Phi`` of the lowest ``krylov_modes``.
+    """Compute the snapshots at each training field of ``envelope``.
+
+    The lowest ``snapshot_modes`` structural modes (with thermal prestress where the
+    panel is restrained and not buckled) and two Krylov blocks ``(K^-1 A)^j Phi`` of the
+    lowest ``krylov_modes``.
 
     Returns ``(protected, rest)``: the lowest ``max(krylov_modes, 6)`` modes of every
     field, which the basis keeps exactly, and the other snapshots, ``(n_free, k)`` each.
@@ -270,8 +278,11 @@ def snapshots(
 
 
 class _Pod:
-    """Basis of any size from snapshots: the protected ones exactly (M-orthonormalised),
-    then the dominant POD directions of the rest, M-orthogonal to them."""
+    """Basis of any size from snapshots.
+
+    The protected ones exactly (M-orthonormalised), then the dominant POD directions of
+    the rest, M-orthogonal to them.
+    """
 
     def __init__(self, model: PanelModel, protected: NDArray, rest: NDArray) -> None:
         mass = model.mass
@@ -291,8 +302,10 @@ class _Pod:
         self.u, _, _ = np.linalg.svd(coeff, full_matrices=False)
 
     def basis(self, size: int) -> NDArray:
-        """The protected vectors and the dominant others, ``size`` in all (at least the
-        protected ones), M-orthonormal."""
+        """Return the protected vectors and the dominant others, M-orthonormal.
+
+        ``size`` vectors in all (at least the protected ones).
+        """
         extra = max(size - self.q.shape[1], 0)
         if extra == 0 or self.v.shape[1] == 0:
             return self.q
@@ -322,8 +335,11 @@ def build_reduced_model(
     snapshot_modes: int = 12,
     size: int = 24,
 ) -> ReducedModel:
-    """Snapshot (:func:`snapshots`), compress (POD, at most ``size`` vectors) and project
-    (:func:`project`), offline, on ``envelope`` (default: the panel's)."""
+    """Build a reduced model offline on ``envelope`` (default: the panel's).
+
+    Snapshot (:func:`snapshots`), compress (POD, at most ``size`` vectors) and project
+    (:func:`project`).
+    """
     env = model.config.envelope if envelope is None else envelope
     keep, rest = snapshots(model, env, snapshot_modes, flutter_modes)
     return project(model, _Pod(model, keep, rest).basis(size), flutter_modes)
@@ -338,7 +354,7 @@ def _describe(field: TemperatureField) -> str:
 def _errors(
     red: ReducedModel,
     model: PanelModel,
-    refs: list[tuple[TemperatureField, FlutterAnalysis]],
+    refs: Sequence[tuple[TemperatureField, FlutterAnalysis]],
     extra: Callable[[TemperatureField], NDArray | None],
 ) -> tuple[float, float, str, str]:
     """Worst lambda and frequency errors, the worst field, and the first failure reason."""
@@ -374,9 +390,11 @@ def _errors(
 
 
 def _unbuckled_envelope(model: PanelModel, env: Envelope) -> Envelope:
-    """With restrained in-plane edges, cap the envelope below the uniform buckling
-    temperature (:func:`~flutter_monitor.analysis.uniform_buckling_temperature`: the
-    prestress is affine in a uniform temperature rise)."""
+    """Cap the envelope below the uniform buckling temperature (restrained edges only).
+
+    See :func:`~flutter_monitor.analysis.uniform_buckling_temperature`: the prestress is
+    affine in a uniform temperature rise.
+    """
     if model.config.thermal.inplane_edges == "free":
         return env
     t_ref = model.config.stress_free_temperature_c

@@ -93,12 +93,13 @@ class Replayer(Node):
         )
 
     def matched(self) -> bool:
-        """True once every input publisher and output subscription has matched."""
+        """Tell whether every input publisher and output subscription has matched."""
         return all(p.get_subscription_count() > 0 for p in self._pubs.values()) and all(
             s.get_publisher_count() > 0 for s in self.subscriptions
         )
 
     def start(self) -> None:
+        """Start publishing the profile's samples."""
         self._timer.reset()
 
     def _tick(self) -> None:
@@ -128,7 +129,7 @@ class Replayer(Node):
             self.level = level_of_status(st).name
 
     def _on_natural(self, m: Float64MultiArray) -> None:
-        """The last output of an update: emit the row."""
+        """Emit the row: the natural frequencies are the last output of an update."""
         if not self._recent:
             return
         # The sample this update belongs to: the recent one whose q matches q_cr/(1+margin).
@@ -146,11 +147,12 @@ class Replayer(Node):
 
     @property
     def published(self) -> int:
+        """Number of samples published so far."""
         return self._k
 
 
 def format_row(r: Row) -> str:
-    """The user-facing line of one update."""
+    """Format the user-facing line of one update."""
     c = r.condition
     f = list(r.frequencies_hz) + [math.nan, math.nan]
     return (
@@ -199,8 +201,10 @@ def write_csv(rows: list[Row], path: Path) -> None:
 
 
 def write_png(rows: list[Row], path: Path, warn_threshold: float) -> bool:
-    """Margin, frequencies, q and Mach, and edge temperatures against time; False when
-    matplotlib is missing."""
+    """Plot margin, frequencies, q and Mach, and edge temperatures against time.
+
+    Returns False when matplotlib is missing.
+    """
     try:
         import matplotlib
 

@@ -29,7 +29,7 @@ import csv
 import dataclasses as dc
 import logging
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -54,7 +54,7 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
-#: The paper's published numbers (source-paper.txt, Tables 1-8).
+#: The paper's published numbers (Kazancı and Mecitoğlu 2016, CITATION.cff; Tables 1-8).
 PAPER: dict[str, Any] = {
     "table1": {
         "present": (31.05, 51.88, 63.01, 63.17, 78.59),
@@ -181,7 +181,7 @@ class Study:
     def panel(
         self, *, mesh: int | None = None, material: PlyMaterial | None = None, **plate: Any
     ) -> PanelConfig:
-        """The base panel with ``plate`` fields replaced and an ``n x n`` mesh."""
+        """Return the base panel with ``plate`` fields replaced and an ``n x n`` mesh."""
         n = self.mesh if mesh is None else mesh
         return dc.replace(
             self.base,
@@ -191,7 +191,7 @@ class Study:
         )
 
     def model(self, cfg: PanelConfig, inplane: str = "natural") -> PanelModel:
-        """Cached model; ``inplane="immovable"`` holds ``u = v = 0`` on every supported edge."""
+        """Return the cached model; ``inplane="immovable"``: ``u = v = 0`` on supported edges."""
         key = (cfg, inplane)
         if key not in self._models:
             m = PanelModel(cfg, inplane=inplane)
@@ -201,7 +201,7 @@ class Study:
     def flutter(
         self, cfg: PanelConfig, field: TemperatureField | None = None, inplane: str = "natural"
     ) -> FlutterAnalysis:
-        """Cached full-order flutter analysis (default field: uniform 20 °C)."""
+        """Return the cached full-order flutter analysis (default field: uniform 20 °C)."""
         field = UniformField(20.0) if field is None else field
         key = (cfg, field, inplane)
         if key not in self._analyses:
@@ -278,7 +278,12 @@ def table1(s: Study) -> Table:
 def table2(s: Study) -> tuple[Table, Table]:
     """Two-layer [0/90] CCCC plate, a = b = 1 m, t = 0.01 m: frequencies [Hz] vs mesh."""
     p = PAPER["table2"]
-    plate = {"length_m": 1.0, "width_m": 1.0, "thickness_m": 0.01, "boundary": "CCCC"}
+    plate: dict[str, Any] = {
+        "length_m": 1.0,
+        "width_m": 1.0,
+        "thickness_m": 0.01,
+        "boundary": "CCCC",
+    }
     ours = {
         n: s.frequencies_hz(s.panel(mesh=n, layup_deg=(0.0, 90.0), **plate)) for n in (5, 7, 10)
     }
@@ -339,7 +344,7 @@ def table3(s: Study) -> Table:
 
 
 def table3_variants(s: Study) -> Table:
-    """The 4-layer plate under other in-plane conditions and layups, against the paper's 368.75."""
+    """Tabulate the 4-layer plate under other in-plane conditions and layups (paper: 368.75)."""
     paper = PAPER["table3"][4]
     cases = [
         ("[0/90]2, in-plane natural (SS-1, default)", s.panel(layup_deg=cross_ply(4)), "natural"),
@@ -372,7 +377,7 @@ def table4(s: Study) -> Table:
     return Table("table4", "Table 4: aspect ratio ([0/90]4, SSSS)", cols, rows)
 
 
-def _kappa_table(key: str, title: str, fields: dict[Any, TemperatureField], s: Study) -> Table:
+def _kappa_table(key: str, title: str, fields: Mapping[Any, TemperatureField], s: Study) -> Table:
     cols = ["mode"]
     ours = {}
     for label, f in fields.items():
@@ -556,6 +561,7 @@ class MapCurve:
 
     @property
     def label(self) -> str:
+        """Name of the field shape, for the table and the figure legend."""
         if self.gradient == 0.0:
             return "uniform"
         g = self.gradient
@@ -563,7 +569,7 @@ class MapCurve:
 
 
 def map_panel(base: PanelConfig) -> PanelConfig:
-    """The map's panel: ``base`` with :data:`MAP_ALPHA` and immovable in-plane edges."""
+    """Return the map's panel: ``base`` with :data:`MAP_ALPHA` and immovable in-plane edges."""
     n = len(base.material.temperatures_c)
     mat = dc.replace(
         base.material, alpha1_per_c=(MAP_ALPHA[0],) * n, alpha2_per_c=(MAP_ALPHA[1],) * n
@@ -572,7 +578,7 @@ def map_panel(base: PanelConfig) -> PanelConfig:
 
 
 def map_field(cfg: PanelConfig, dt: float, gradient: float) -> TemperatureField:
-    """The field of mean rise ``dt`` [°C] above the stress-free temperature and shape ``g``."""
+    """Return the field of mean rise ``dt`` [°C] above stress-free and shape ``gradient``."""
     t0 = cfg.stress_free_temperature_c
     if gradient == 0.0:
         return UniformField(t0 + dt)
@@ -580,8 +586,11 @@ def map_field(cfg: PanelConfig, dt: float, gradient: float) -> TemperatureField:
 
 
 def buckling_rise(model: PanelModel, gradient: float, rtol: float = 1e-9) -> float:
-    """Mean rise [°C] at which the field shape ``gradient`` buckles the panel: the fixed
-    point of ``dT <- mu(dT) dT`` (``mu`` the buckling factor; moduli vary with T)."""
+    """Find the mean rise [°C] at which the field shape ``gradient`` buckles the panel.
+
+    The fixed point of ``dT <- mu(dT) dT`` (``mu`` the buckling factor; moduli vary
+    with T).
+    """
     dt = 1.0
     for _ in range(20):
         mu = thermal_buckling_factor(model, map_field(model.config, dt, gradient))
@@ -600,9 +609,11 @@ def stability_map(
     ratios: Sequence[float] = MAP_RATIOS,
     buckled: Sequence[float] = MAP_BUCKLED,
 ) -> list[MapCurve]:
-    """The flutter-buckling map of the study's panel (:func:`map_panel`), full-order path,
-    and the monitor's status past buckling (``solver="full"``: the buckling check comes
-    before, and is the same for, either solver)."""
+    """Compute the flutter-buckling map of the study's panel (:func:`map_panel`).
+
+    Full-order path, and the monitor's status past buckling (``solver="full"``: the
+    buckling check comes before, and is the same for, either solver).
+    """
     cfg = map_panel(s.panel())
     model = s.model(cfg)
     monitor = FlutterMonitor(cfg, solver="full")
@@ -624,7 +635,7 @@ def stability_map(
 
 
 def map_table(curves: Sequence[MapCurve], cfg: PanelConfig) -> Table:
-    """The map's points: field, rise, edge temperatures, λcr or the monitor's status."""
+    """Tabulate the map's points: field, rise, edge temperatures, λcr or the monitor's status."""
     rows: list[list[Any]] = []
     for c in curves:
         for r, lam, k1 in zip(c.ratios, c.lambda_cr, c.kappa_1, strict=True):

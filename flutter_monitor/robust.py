@@ -43,6 +43,7 @@ refuses other combinations).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -108,8 +109,11 @@ def layup_angle_derivatives(layup_deg: tuple[float, ...], thickness_m: float) ->
 
 
 def _projected(model: PanelModel, basis: NDArray, layup: NDArray) -> NDArray:
-    """``V^T K_(zone, p)[layup] V / omega_ref^2`` for a layup-like ``(4, 6, 6)``, symmetrised,
-    as ``(nx * 2 * 4, r * r)`` in the zone order of :attr:`ReducedModel.k_zone`."""
+    """Project ``V^T K_(zone, p)[layup] V / omega_ref^2`` for a layup-like ``(4, 6, 6)``.
+
+    Symmetrised, as ``(nx * 2 * 4, r * r)`` in the zone order of
+    :attr:`ReducedModel.k_zone`.
+    """
     ke = model.element.zone_stiffness(layup)  # (2, 4, 48, 48)
     ve = model.element_values(basis)
     nx, r = model.mesh.nx, basis.shape[1]
@@ -257,12 +261,12 @@ def robust_bound(
     prob: OnlineProblem,
     result: FlutterResult,
     props: PlyProperties,
-    to_zones: object,
+    to_zones: Callable[[NDArray], NDArray],
     beta: float,
     unc: UncertaintyConfig,
     fcfg: FlutterConfig,
 ) -> RobustBound:
-    """The robust lower bound at one condition (module docstring).
+    """Compute the robust lower bound at one condition (module docstring).
 
     ``prob`` and ``result`` are the nominal online problem and onset; ``props`` the ply
     properties at the stations from which ``to_zones(reduced_stiffness(props))`` gives the
@@ -308,9 +312,9 @@ def robust_bound(
     nz = reduced.k_zone.shape[0]
     w_nom, w_d = w[:nz], w[nz : 2 * nz]
     w_b = w[2 * nz :] if pieces.k_b is not None else 0.0
-    zq = to_zones(reduced_stiffness(props))  # type: ignore[operator]
+    zq = to_zones(reduced_stiffness(props))
     cq = _coef(zq)
-    dq = np.stack([_coef(to_zones(d)) for d in material_derivatives(props)])  # type: ignore[operator]
+    dq = np.stack([_coef(to_zones(d)) for d in material_derivatives(props)])
     # dK/dtheta_k at the nominal zone stiffness, (n_plies, r*r): the angle sensitivities and
     # the first-order angle term of the design point.
     k_th = cq @ pieces.k_theta if unc.ply_angle_sigma_deg > 0.0 else None
@@ -338,7 +342,7 @@ def robust_bound(
     if np.any(f <= 0.0) or st <= 0.0:
         return unavailable("the design point lies at a non-positive modulus or thickness", sens)
     try:
-        zq_p = to_zones(reduced_stiffness(_scaled(props, f)))  # type: ignore[operator]
+        zq_p = to_zones(reduced_stiffness(_scaled(props, f)))
         c_p = _coef(zq_p)
         # K(Q*, s t) = s K(Q*) + (s^2 - s) K_B(Q*) + (s^3 - s) K_D(Q*), plus the angles.
         extra = (st**3 - st) * (c_p @ pieces.k_d)

@@ -84,7 +84,7 @@ def robust_section(config: Path, out: Path, samples: int = 400, seed: int = 14) 
     )
     from scipy.stats import binom
 
-    lo, hi = binom.ppf([0.005, 0.995], samples, p_fail)
+    lo, hi = binom.ppf(0.005, samples, p_fail), binom.ppf(0.995, samples, p_fail)
     which = "design point" if np.isfinite(rb.q_design_pa) else "first order"
     m_low, m_nom = rep.margin_lower_bound, rep.margin
     share = f"{below} ({below / samples:.2%}; 99 % binomial band of {p_fail:g}: "
@@ -130,6 +130,7 @@ Per-sample draws and q_cr: [csv](validation/robust_margin.csv).
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Write the robust-margin section and files into ``--out``; return the exit status."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", default="docs", help="folder of validation.md")
     p.add_argument(

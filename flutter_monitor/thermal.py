@@ -36,6 +36,7 @@ class UniformField(TemperatureField):
     t_c: float
 
     def column_edges(self, nx: int) -> NDArray:
+        """Return the temperatures at the left/right edge of each column, ``(nx, 2)`` [°C]."""
         return np.full((nx, 2), float(self.t_c))
 
 
@@ -47,6 +48,7 @@ class LinearField(TemperatureField):
     t_trailing_c: float
 
     def column_edges(self, nx: int) -> NDArray:
+        """Return the temperatures at the left/right edge of each column, ``(nx, 2)`` [°C]."""
         s = np.arange(nx + 1) / nx
         t = self.t_leading_c + (self.t_trailing_c - self.t_leading_c) * s
         return np.column_stack([t[:-1], t[1:]])
@@ -64,6 +66,7 @@ class ColumnField(TemperatureField):
         )
 
     def column_edges(self, nx: int) -> NDArray:
+        """Return the temperatures at the left/right edge of each column, ``(nx, 2)`` [°C]."""
         t = np.asarray(self.t_columns_c)
         if t.size != nx:
             raise ValueError(f"column field has {t.size} temperatures, the mesh has {nx} columns")

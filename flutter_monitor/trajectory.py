@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .atmosphere import ALTITUDE_MAX_M, ALTITUDE_MIN_M, standard_atmosphere
+from .atmosphere import ALTITUDE_MAX_M, ALTITUDE_MIN_M, AtmosphereState, standard_atmosphere
 from .heating import RECOVERY_FACTOR_TURBULENT, first_order_lag, recovery_temperature
 
 __all__ = ["Trajectory", "TrajectoryState"]
@@ -118,7 +118,7 @@ class Trajectory:
         return float(self.t_s[-1] - self.t_s[0])
 
     def evaluate(self, t_s: NDArray) -> TrajectoryState:
-        """The trajectory at the strictly increasing times ``t_s`` [s] (clamped to the ends).
+        """Sample the trajectory at the strictly increasing times ``t_s`` [s] (clamped to the ends).
 
         The edge temperatures integrate the lag from the first waypoint on a fixed grid
         of equal steps of at most 0.01 s over the whole trajectory, and from the grid
@@ -134,7 +134,7 @@ class Trajectory:
         grid = t0 + (t1 - t0) * np.arange(n + 1) / n
         grid[-1] = t1
 
-        def flow(t: NDArray) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+        def flow(t: NDArray) -> tuple[NDArray, NDArray, AtmosphereState, NDArray]:
             """Mach, altitude, static air and recovery temperature [°C] at times ``t``."""
             mach = np.interp(t, self.t_s, self.mach)
             alt = np.interp(t, self.t_s, self.altitude_m)

@@ -1,7 +1,12 @@
-"""The text of ``validation.md``: tables, figures and "Where the paper differs".
+"""The page ``validation.md`` around the tables and figures of :mod:`flutter_monitor.reproduce`.
 
-Every number quoted in the prose is taken from the tables just computed by
-:mod:`flutter_monitor.reproduce`, so the page cannot drift from the results.
+:func:`validation_markdown` assembles it: the model, the summary of the agreement, the
+tables, the figures, the convergence table, the flutter-buckling map section and "Where
+the paper differs". Every number of ours in the prose is computed here, from the tables
+just computed or from the :class:`~flutter_monitor.reproduce.Study` (its cached analyses
+and :attr:`~flutter_monitor.reproduce.Study.map_curves`), so the page cannot drift from
+the results; the paper's own numbers are quoted. The robust-margin section at the end of
+the page is :mod:`flutter_monitor.robust_report`'s.
 """
 
 from __future__ import annotations
@@ -103,6 +108,14 @@ def _differs(s: Study, tables: dict[str, Table]) -> str:
     k_ar = ar05.kappa
     r = {row[0]: row for row in t68.rows}
     lin = [k for k in r if k.startswith("linear")]
+    # The uniform temperature that the paper's 300/150 column fits: mean of its two T_eq.
+    t_eq_300 = 0.5 * (r["linear 300/150"][4] + r["linear 300/150"][7])
+    k1_below = [-_cell(t5, 1, c) for c in t5.columns if c.startswith("diff")]
+    k1_lo, k1_hi = min(k1_below), max(k1_below)
+    l7_lo, l7_hi = (
+        min(tables["table7"].column("diff λ %")),
+        max(tables["table7"].column("diff λ %")),
+    )
     text = f"""## Where the paper differs
 
 Each candidate was checked by computation; the numbers are from the tables above.
@@ -161,10 +174,10 @@ its 200/100 column. Reading each paper value on our uniform curve gives the temp
 corresponds to (`T_eq`, table above; the uniform rows show the calibration, a few °C):
 {"; ".join(f"{k.split()[1]} → {r[k][4]:.0f} °C (λ) / {r[k][7]:.0f} °C (κ1)" for k in lin)}.
 The 400/200 column fits its mean (300 °C); the column labelled 200/100 (mean 150 °C) fits
-the 300/150 field (mean 225 °C), and the column labelled 300/150 fits a field of mean ≈ 110 °C,
-which matches neither label. Tables 6 and 8 agree with each other, so the columns
-(not the values) appear to be mislabelled; the comparison above therefore only counts the 400/200
-column as agreeing.
+the 300/150 field (mean 225 °C), and the column labelled 300/150 fits a field of mean
+≈ {t_eq_300:.0f} °C, which matches neither label. Tables 6 and 8 agree with each other, so the
+columns (not the values) appear to be mislabelled; the comparison above therefore only counts
+the 400/200 column as agreeing.
 
 **Table 1.** The paper does not give the geometry (a, b, t) nor the layup of Srinivasan and
 Babu's clamped plate, so frequencies in Hz cannot be recomputed. Their ratios `f_n / f_1` do not
@@ -180,7 +193,8 @@ T2 = 180 °C (Eq 12). The default config's 180 °C values are a fit to Tables 5 
 against uniform T), so their agreement at 100-300 °C is partly by construction; Tables 6 and 8
 and the higher modes of Table 5 are predictions from that fit. At 20 °C nothing is fitted.
 
-**Residual offsets.** Where we agree, our κ1 is ≈ 0.5 % below and λcr ≈ 0.4-0.8 % above the paper's.
+**Residual offsets.** Where we agree, our κ1 is {k1_lo:.2f} to {k1_hi:.2f} % below the paper's
+(Table 5) and λcr {l7_lo:.2f} to {l7_hi:.2f} % above it (Table 7).
 Our mesh is converged far below that (convergence figure), so this is the difference between the
 semi-loof shell and the conforming Kirchhoff element, not discretisation error.
 """
@@ -220,7 +234,7 @@ def _largest_gap(a: tuple[float, ...], b: tuple[float, ...]) -> float:
 
 
 def _stability_map(s: Study, figs: dict[str, Path], tables: dict[str, Table]) -> str:
-    """The flutter-buckling map section: numbers from :attr:`Study.map_curves`."""
+    """Write the flutter-buckling map section: numbers from :attr:`Study.map_curves`."""
     from .reproduce import MAP_ALPHA
 
     curves = s.map_curves
@@ -273,7 +287,7 @@ def _stability_map(s: Study, figs: dict[str, Path], tables: dict[str, Table]) ->
 def validation_markdown(
     s: Study, tables: dict[str, Table], figs: dict[str, Path], fast: bool
 ) -> str:
-    """The whole ``validation.md`` page."""
+    """Write the whole ``validation.md`` page."""
     parts = [_HEAD]
     if fast:
         parts.append(

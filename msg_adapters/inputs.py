@@ -35,7 +35,7 @@ INPUT_TYPES: dict[str, type] = {
 
 
 def input_message_class(type_name: str) -> type:
-    """The message class for an input type name such as ``"std_msgs/Float64"``."""
+    """Return the message class for an input type name such as ``"std_msgs/Float64"``."""
     try:
         return INPUT_TYPES[type_name]
     except KeyError:

@@ -39,14 +39,14 @@ class DiagnosticLevel(enum.IntEnum):
 
 
 def level_of_status(status: DiagnosticStatus) -> DiagnosticLevel:
-    """The :class:`DiagnosticLevel` of a received ``DiagnosticStatus`` (its ``level`` byte)."""
+    """Read the :class:`DiagnosticLevel` of a received ``DiagnosticStatus`` (its ``level`` byte)."""
     raw = status.level
     value = raw[0] if isinstance(raw, (bytes, bytearray)) else int(raw)
     return DiagnosticLevel(value)
 
 
 def float64_message(value: float) -> Float64:
-    """A ``std_msgs/Float64``; raises :class:`AdapterError` unless ``value`` is finite."""
+    """Build a ``std_msgs/Float64``; raise :class:`AdapterError` unless ``value`` is finite."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise AdapterError(f"output value {value!r} is not a number")
     x = float(value)
@@ -93,7 +93,7 @@ def key_values(values: Mapping[str, Any]) -> list[KeyValue]:
 
 
 def report_values(report: Any) -> dict[str, Any]:
-    """The diagnostic key/values of a :class:`~flutter_monitor.monitor.MonitorReport`.
+    """Build the diagnostic key/values of a :class:`~flutter_monitor.monitor.MonitorReport`.
 
     Units are in the key names: Pa, °C (``_c``), s, Hz.
     """
@@ -167,7 +167,7 @@ def diagnostic_status(
 
 
 def diagnostic_array(statuses: Iterable[DiagnosticStatus], stamp: Any = None) -> DiagnosticArray:
-    """A ``DiagnosticArray``; ``stamp`` is a ``builtin_interfaces/Time`` (or None)."""
+    """Build a ``DiagnosticArray``; ``stamp`` is a ``builtin_interfaces/Time`` (or None)."""
     arr = DiagnosticArray()
     if stamp is not None:
         arr.header.stamp = stamp

@@ -1,9 +1,10 @@
 """``flutter-monitor reproduce --fast``: files, and agreement with the paper's Tables 3 and 7.
 
-The paper's values are written out here (source-paper.txt, Tables 3 and 7), not taken
-from :data:`flutter_monitor.reproduce.PAPER`, so a typo there cannot hide a regression.
-The fast subset uses an 8 x 8 mesh; docs/validation.md states agreement within 3 % for
-Table 3 at 6, 8 and 12 layers and for all of Table 7.
+The paper's values (Kazancı and Mecitoğlu 2016, CITATION.cff; Tables 3 and 7) are written
+out here, not taken from :data:`flutter_monitor.reproduce.PAPER`, so a typo there cannot
+hide a regression. The fast subset uses an 8 x 8 mesh, so the tolerance is 3 % for Table 3
+at 6, 8 and 12 layers and for all of Table 7 (docs/validation.md: within 0.88 % and
+1.05 % on the paper's 10 x 10 mesh).
 """
 
 from __future__ import annotations

@@ -249,6 +249,28 @@ def test_analyze_json_with_uncertainty(tmp_path) -> None:
     assert png.stat().st_size > 1000
 
 
+def test_analyze_plot_without_a_bound(tmp_path, capsys) -> None:
+    """No onset below lambda_max: no bound (JSON null), and the histogram still drawn."""
+    pytest.importorskip("matplotlib")
+    from flutter_monitor.cli import main
+
+    doc = yaml.safe_load(DEFAULT_YAML.read_text())
+    params = doc["flutter_monitor"]["ros__parameters"]
+    params["mesh"] = {"nx": 8, "ny": 8}
+    params["flutter"] = {"lambda_max": 50.0}
+    params["uncertainty"] = {"e1_cov": 0.05}
+    cfg_path = tmp_path / "u.yaml"
+    cfg_path.write_text(yaml.safe_dump(doc))
+    png = tmp_path / "hist.png"
+    args = ["analyze", str(cfg_path), "--mach", "2", "--dynamic-pressure", "20000", "--json"]
+    assert main([*args, "--samples", "3", "--plot", str(png)]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["uncertainty"]["available"] is False
+    assert res["critical_dynamic_pressure_lower_bound_pa"] is None
+    assert res["monte_carlo"]["fraction_below_bound"] is None
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 # ------------------------------------------------------------------------ coverage
 #: (id, width [m], angle-ply angle [deg] or None): the default panel and three whose
 #: onset pair switches within the scatter (shown by the test).
