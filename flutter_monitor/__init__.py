@@ -28,6 +28,10 @@ if TYPE_CHECKING:  # the names are loaded on first use (see __getattr__)
     from .core.monitor import FlightCondition, FlutterMonitor, MonitorReport, Status
     from .core.thermal import ColumnField, LinearField, UniformField
 
+#: The version, read on first use from the installed metadata (setup.py takes it from
+#: package.xml, its one place).
+__version__: str
+
 #: Public name -> the submodule that defines it. Loaded lazily (PEP 562), so that
 #: ``import flutter_monitor.entry`` stays cheap and can install the signal handlers
 #: before numpy and scipy load.
@@ -54,6 +58,9 @@ _compat.install()  # the pre-0.2 flat module paths, with a DeprecationWarning
 
 
 def __getattr__(name: str) -> Any:
+    if name == "__version__":
+        globals()[name] = _version()
+        return globals()[name]
     module = _EXPORTS.get(name)
     if module is None:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
@@ -63,7 +70,17 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+    return sorted(set(globals()) | set(_EXPORTS) | {"__version__"})
+
+
+def _version() -> str:
+    """Return the installed distribution's version, which setup.py reads from package.xml."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version(__name__)
+    except PackageNotFoundError:  # a source tree on sys.path, not installed
+        return "0+unknown"
 
 
 __all__ = [
@@ -84,5 +101,3 @@ __all__ = [
     "load_config",
     "natural_modes",
 ]
-
-__version__ = "0.1.0"

@@ -8,13 +8,18 @@ summary or, with ``--json``, one JSON object.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import logging
 import math
 import sys
 from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .core.config import PanelConfig
 
 __all__ = ["main"]
 
@@ -39,6 +44,12 @@ def _analyze(args: argparse.Namespace) -> int:
     if (args.mach is None) != (args.dynamic_pressure is None):
         print("flutter-monitor: --mach and --dynamic-pressure go together", file=sys.stderr)
         return 2
+    if args.plot and importlib.util.find_spec("matplotlib") is None:
+        print(
+            "flutter-monitor: --plot needs matplotlib (pip install 'flutter_monitor[plot]')",
+            file=sys.stderr,
+        )
+        return 2
     t0 = cfg.material.temperatures_c[0]
     t_le = t0 if args.t_le is None else args.t_le
     t_te = t_le if args.t_te is None else args.t_te
@@ -50,7 +61,7 @@ def _analyze(args: argparse.Namespace) -> int:
         print(f"flutter-monitor: analysis failed: {exc}", file=sys.stderr)
         return 3
     res = fa.flutter
-    out: dict[str, object] = {
+    out: dict[str, Any] = {  # the JSON object of --json
         "config": str(args.config),
         "t_leading_c": t_le,
         "t_trailing_c": t_te,
@@ -109,10 +120,11 @@ def _analyze(args: argparse.Namespace) -> int:
         from .validation.plots import plot_robust_histogram
 
         mc = out.pop("_mc")
+        bound = out["critical_dynamic_pressure_lower_bound_pa"]  # None (JSON null): no bound
         plot_robust_histogram(
-            mc.q_cr,  # type: ignore[attr-defined]
-            out["critical_dynamic_pressure_lower_bound_pa"],  # type: ignore[arg-type]
-            out["critical_dynamic_pressure_pa"],  # type: ignore[arg-type]
+            mc.q_cr,
+            math.nan if bound is None else bound,
+            out["critical_dynamic_pressure_pa"],
             args.plot,
             title=f"{args.config}: {args.samples} full-order samples",
         )
@@ -154,7 +166,7 @@ def _analyze(args: argparse.Namespace) -> int:
         print(
             "aeroelastic frequencies [Hz]: "
             + "  ".join(f"{f:9.2f}" for f in out["frequencies_hz"][:6])
-        )  # type: ignore[index]
+        )
     if "uncertainty" in out:
         u = out["uncertainty"]
         assert isinstance(u, dict)
@@ -179,18 +191,18 @@ def _analyze(args: argparse.Namespace) -> int:
 
 def _robust(
     args: argparse.Namespace,
-    cfg: object,
-    out: dict[str, object],
+    cfg: PanelConfig,
+    out: dict[str, Any],
     t_le: float,
     t_te: float,
     beta: float,
 ) -> int:
-    """The robust lower bound (reduced engine, as the monitor) and the Monte Carlo check."""
+    """Add the robust lower bound (reduced engine, as the monitor) and the Monte Carlo check."""
     from .core.config import ConfigError
     from .core.monitor import FlightCondition, FlutterMonitor
 
     try:
-        mon = FlutterMonitor(cfg)  # type: ignore[arg-type]
+        mon = FlutterMonitor(cfg)
     except (ConfigError, ValueError, RuntimeError) as exc:
         print(f"flutter-monitor: the online engine cannot be built: {exc}", file=sys.stderr)
         return 3
@@ -205,7 +217,7 @@ def _robust(
         rep.critical_dynamic_pressure_lower_bound_pa
     )
     out["margin_lower_bound"] = num(rep.margin_lower_bound)
-    sec: dict[str, object] = {
+    sec: dict[str, Any] = {
         "engine": "reduced (certified), as the online monitor",
         "critical_dynamic_pressure_reduced_pa": num(rep.critical_dynamic_pressure_pa),
         "probability": unc.probability,
@@ -320,7 +332,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             from .ros.bag import bag_main
         except ImportError as exc:
-            if getattr(exc, "name", "") and exc.name.split(".")[0] == "rosbags":
+            if (exc.name or "").split(".")[0] == "rosbags":
                 print(
                     "flutter-monitor bag: needs the rosbags package "
                     "(pip install 'flutter_monitor[bag]')",

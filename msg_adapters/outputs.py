@@ -15,8 +15,6 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 
-from flutter_monitor.core.input_names import INPUT_NAMES
-
 from .inputs import AdapterError
 
 __all__ = [
@@ -48,7 +46,7 @@ def level_of_status(status: DiagnosticStatus) -> DiagnosticLevel:
 
 
 def float64_message(value: float) -> Float64:
-    """Build a ``std_msgs/Float64``; raises :class:`AdapterError` unless ``value`` is finite."""
+    """Build a ``std_msgs/Float64``; raise :class:`AdapterError` unless ``value`` is finite."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise AdapterError(f"output value {value!r} is not a number")
     x = float(value)
@@ -95,7 +93,7 @@ def key_values(values: Mapping[str, Any]) -> list[KeyValue]:
 
 
 def report_values(report: Any) -> dict[str, Any]:
-    """Collect the diagnostic key/values of a :class:`~flutter_monitor.core.monitor.MonitorReport`.
+    """Build the diagnostic key/values of a :class:`~flutter_monitor.core.monitor.MonitorReport`.
 
     Units are in the key names: Pa, °C (``_c``), s, Hz.
     """
@@ -103,8 +101,11 @@ def report_values(report: Any) -> dict[str, Any]:
     modes = report.coalescing_modes
     waves = report.coalescing_half_waves
     cert = report.certificate
-    out: dict[str, Any] = {i.diagnostic_key: getattr(c, i.field) for i in INPUT_NAMES}
-    out |= {
+    out = {
+        "mach": c.mach,
+        "dynamic_pressure_pa": c.dynamic_pressure_pa,
+        "leading_edge_temperature_c": c.t_leading_c,
+        "trailing_edge_temperature_c": c.t_trailing_c,
         "status": report.status.value,
         "lambda": report.lambda_now,
         "lambda_cr": report.lambda_cr,

@@ -93,12 +93,13 @@ class Replayer(Node):
         )
 
     def matched(self) -> bool:
-        """True once every input publisher and output subscription has matched."""
+        """Tell whether every input publisher and output subscription has matched."""
         return all(p.get_subscription_count() > 0 for p in self._pubs.values()) and all(
             s.get_publisher_count() > 0 for s in self.subscriptions
         )
 
     def start(self) -> None:
+        """Start publishing the profile's samples."""
         self._timer.reset()
 
     def _tick(self) -> None:
@@ -128,7 +129,7 @@ class Replayer(Node):
             self.level = level_of_status(st).name
 
     def _on_natural(self, m: Float64MultiArray) -> None:
-        """The last output of an update: emit the row."""
+        """Emit the row: the natural frequencies are the last output of an update."""
         if not self._recent:
             return
         # The sample this update belongs to: the recent one whose q matches q_cr/(1+margin).
@@ -145,12 +146,18 @@ class Replayer(Node):
             print(format_row(row), flush=True)
 
     @property
+    def caught_up(self) -> bool:
+        """Tell whether the node has answered the last sample (its row is the newest)."""
+        return bool(self._samples and self.rows and self.rows[-1].t_s == self._samples[-1][0])
+
+    @property
     def published(self) -> int:
+        """Number of samples published so far."""
         return self._k
 
 
 def format_row(r: Row) -> str:
-    """The user-facing line of one update."""
+    """Format the user-facing line of one update."""
     c = r.condition
     f = list(r.frequencies_hz) + [math.nan, math.nan]
     return (
@@ -199,8 +206,10 @@ def write_csv(rows: list[Row], path: Path) -> None:
 
 
 def write_png(rows: list[Row], path: Path, warn_threshold: float) -> bool:
-    """Margin, frequencies, q and Mach, and edge temperatures against time; False when
-    matplotlib is missing."""
+    """Plot margin, frequencies, q and Mach, and edge temperatures against time.
+
+    Returns False when matplotlib is missing.
+    """
     try:
         import matplotlib
 
@@ -319,7 +328,12 @@ def run_main(argv: list[str] | None = None) -> int:
             flush=True,
         )
         replayer.start()
-        while replayer.finished_at is None or time.monotonic() < replayer.finished_at + 0.5:
+        # After the last sample: wait for the node's answer to it (an event, not a fixed
+        # time; an update may be queued behind others on a loaded machine), at most 10 s
+        # (an ERROR publishes no margin, so no row).
+        while replayer.finished_at is None or not (
+            replayer.caught_up or time.monotonic() > replayer.finished_at + 10.0
+        ):
             ex.spin_once(timeout_sec=0.05)
     except (KeyboardInterrupt, ExternalShutdownException):
         interrupted = True

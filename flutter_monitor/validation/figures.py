@@ -1,5 +1,7 @@
-"""The validation figures: the paper's Figs 4-6, the temperature and aspect-ratio
-sweeps, the stability map and the mesh convergence, drawn with :mod:`.plots`.
+"""The validation figures, drawn with :mod:`.plots`.
+
+The paper's Figs 4-6, the temperature and aspect-ratio sweeps, the stability map and
+the mesh convergence.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The source paper's published numbers (Tables 1-8) and its test material.
 
-Kazancı & Mecitoğlu (2016), see CITATION.cff; values as printed in ``source-paper.txt``.
+Kazancı & Mecitoğlu (2016), see CITATION.cff; the values as printed in the paper.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ __all__ = ["PAPER", "SB_MATERIAL", "cross_ply", "pct"]
 log = logging.getLogger(__name__)
 
 
-#: The paper's published numbers (source-paper.txt, Tables 1-8).
+#: The paper's published numbers (Kazancı and Mecitoğlu 2016, CITATION.cff; Tables 1-8).
 PAPER: dict[str, Any] = {
     "table1": {
         "present": (31.05, 51.88, 63.01, 63.17, 78.59),

@@ -45,7 +45,6 @@ _DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "config" / "flutter_moni
 # ------------------------------------------------------------------------------- main
 def reproduce_main(out: str, fast: bool = False, config: str | Path | None = None) -> int:
     """Write ``<out>/validation.md`` and ``<out>/validation/`` (tables, figures); 0 on success."""
-
     t0 = time.perf_counter()
     base = load_config(config or _DEFAULT_CONFIG).panel
     s = Study(base, mesh=8 if fast else 10, online=not fast)

@@ -64,7 +64,7 @@ class Study:
     def panel(
         self, *, mesh: int | None = None, material: PlyMaterial | None = None, **plate: Any
     ) -> PanelConfig:
-        """The base panel with ``plate`` fields replaced and an ``n x n`` mesh."""
+        """Return the base panel with ``plate`` fields replaced and an ``n x n`` mesh."""
         n = self.mesh if mesh is None else mesh
         return dc.replace(
             self.base,
@@ -74,7 +74,7 @@ class Study:
         )
 
     def model(self, cfg: PanelConfig, inplane: str = "natural") -> PanelModel:
-        """Cached model; ``inplane="immovable"`` holds ``u = v = 0`` on every supported edge."""
+        """Return the cached model; ``inplane="immovable"``: ``u = v = 0`` on supported edges."""
         key = (cfg, inplane)
         if key not in self._models:
             m = PanelModel(cfg, inplane=inplane)
@@ -84,7 +84,7 @@ class Study:
     def flutter(
         self, cfg: PanelConfig, field: TemperatureField | None = None, inplane: str = "natural"
     ) -> FlutterAnalysis:
-        """Cached full-order flutter analysis (default field: uniform 20 °C)."""
+        """Return the cached full-order flutter analysis (default field: uniform 20 °C)."""
         field = UniformField(20.0) if field is None else field
         key = (cfg, field, inplane)
         if key not in self._analyses:
@@ -157,6 +157,7 @@ class MapCurve:
 
     @property
     def label(self) -> str:
+        """Name of the field shape, for the table and the figure legend."""
         if self.gradient == 0.0:
             return "uniform"
         g = self.gradient
@@ -164,7 +165,7 @@ class MapCurve:
 
 
 def map_panel(base: PanelConfig) -> PanelConfig:
-    """The map's panel: ``base`` with :data:`MAP_ALPHA` and immovable in-plane edges."""
+    """Return the map's panel: ``base`` with :data:`MAP_ALPHA` and immovable in-plane edges."""
     n = len(base.material.temperatures_c)
     mat = dc.replace(
         base.material, alpha1_per_c=(MAP_ALPHA[0],) * n, alpha2_per_c=(MAP_ALPHA[1],) * n
@@ -173,7 +174,7 @@ def map_panel(base: PanelConfig) -> PanelConfig:
 
 
 def map_field(cfg: PanelConfig, dt: float, gradient: float) -> TemperatureField:
-    """The field of mean rise ``dt`` [°C] above the stress-free temperature and shape ``g``."""
+    """Return the field of mean rise ``dt`` [°C] above stress-free and shape ``gradient``."""
     t0 = cfg.stress_free_temperature_c
     if gradient == 0.0:
         return UniformField(t0 + dt)
@@ -181,8 +182,11 @@ def map_field(cfg: PanelConfig, dt: float, gradient: float) -> TemperatureField:
 
 
 def buckling_rise(model: PanelModel, gradient: float, rtol: float = 1e-9) -> float:
-    """Mean rise [°C] at which the field shape ``gradient`` buckles the panel: the fixed
-    point of ``dT <- mu(dT) dT`` (``mu`` the buckling factor; moduli vary with T)."""
+    """Find the mean rise [°C] at which the field shape ``gradient`` buckles the panel.
+
+    The fixed point of ``dT <- mu(dT) dT`` (``mu`` the buckling factor; moduli vary
+    with T).
+    """
     dt = 1.0
     for _ in range(20):
         mu = thermal_buckling_factor(model, map_field(model.config, dt, gradient))
@@ -201,9 +205,11 @@ def stability_map(
     ratios: Sequence[float] = MAP_RATIOS,
     buckled: Sequence[float] = MAP_BUCKLED,
 ) -> list[MapCurve]:
-    """The flutter-buckling map of the study's panel (:func:`map_panel`), full-order path,
-    and the monitor's status past buckling (``solver="full"``: the buckling check comes
-    before, and is the same for, either solver)."""
+    """Compute the flutter-buckling map of the study's panel (:func:`map_panel`).
+
+    Full-order path, and the monitor's status past buckling (``solver="full"``: the
+    buckling check comes before, and is the same for, either solver).
+    """
     cfg = map_panel(s.panel())
     model = s.model(cfg)
     monitor = FlutterMonitor(cfg, solver="full")

@@ -10,7 +10,7 @@ import csv
 import dataclasses as dc
 import logging
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -147,7 +147,12 @@ def table1(s: Study) -> Table:
 def table2(s: Study) -> tuple[Table, Table]:
     """Two-layer [0/90] CCCC plate, a = b = 1 m, t = 0.01 m: frequencies [Hz] vs mesh."""
     p = PAPER["table2"]
-    plate = {"length_m": 1.0, "width_m": 1.0, "thickness_m": 0.01, "boundary": "CCCC"}
+    plate: dict[str, Any] = {
+        "length_m": 1.0,
+        "width_m": 1.0,
+        "thickness_m": 0.01,
+        "boundary": "CCCC",
+    }
     ours = {
         n: s.frequencies_hz(s.panel(mesh=n, layup_deg=(0.0, 90.0), **plate)) for n in (5, 7, 10)
     }
@@ -208,7 +213,7 @@ def table3(s: Study) -> Table:
 
 
 def table3_variants(s: Study) -> Table:
-    """The 4-layer plate under other in-plane conditions and layups, against the paper's 368.75."""
+    """Tabulate the 4-layer plate under other in-plane conditions and layups (paper: 368.75)."""
     paper = PAPER["table3"][4]
     cases = [
         ("[0/90]2, in-plane natural (SS-1, default)", s.panel(layup_deg=cross_ply(4)), "natural"),
@@ -241,7 +246,7 @@ def table4(s: Study) -> Table:
     return Table("table4", "Table 4: aspect ratio ([0/90]4, SSSS)", cols, rows)
 
 
-def _kappa_table(key: str, title: str, fields: dict[Any, TemperatureField], s: Study) -> Table:
+def _kappa_table(key: str, title: str, fields: Mapping[Any, TemperatureField], s: Study) -> Table:
     cols = ["mode"]
     ours = {}
     for label, f in fields.items():
@@ -378,7 +383,7 @@ def run_tables(s: Study, fast: bool) -> dict[str, Table]:
 
 
 def map_table(curves: Sequence[MapCurve], cfg: PanelConfig) -> Table:
-    """The map's points: field, rise, edge temperatures, λcr or the monitor's status."""
+    """Tabulate the map's points: field, rise, edge temperatures, λcr or the monitor's status."""
     rows: list[list[Any]] = []
     for c in curves:
         for r, lam, k1 in zip(c.ratios, c.lambda_cr, c.kappa_1, strict=True):

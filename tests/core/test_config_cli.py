@@ -164,3 +164,20 @@ def test_exponent_without_sign_is_a_number(tmp_path):
     p.write_text(text)
     assert load_config(p).panel.plate.length_m == 0.3
     assert load_config(DEFAULT_YAML).panel.material.e1_pa[0] == 62.0e9
+
+
+def test_plot_without_matplotlib_is_a_clear_error(tmp_path) -> None:
+    """``--plot`` where matplotlib is not installed: exit 2 and what to install, no trace."""
+    png = tmp_path / "x.png"
+    code = (
+        "import sys, importlib.util\n"
+        "_find = importlib.util.find_spec\n"
+        "importlib.util.find_spec = lambda n, *a: None if n == 'matplotlib' else _find(n, *a)\n"
+        "sys.modules['matplotlib'] = None\n"
+        "from flutter_monitor.cli import main\n"
+        f"sys.exit(main(['analyze', {str(DEFAULT_YAML)!r}, '--plot', {str(png)!r}]))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 2, out.stderr
+    assert "--plot needs matplotlib" in out.stderr and "Traceback" not in out.stderr
+    assert not png.exists()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 import subprocess
@@ -224,10 +225,11 @@ def test_analyze_json_with_uncertainty(tmp_path) -> None:
     cfg_path = tmp_path / "u.yaml"
     cfg_path.write_text(yaml.safe_dump(doc))
     png = tmp_path / "hist.png"
+    plot = importlib.util.find_spec("matplotlib") is not None  # the plot extra
     args = ["analyze", str(cfg_path), "--mach", "2", "--dynamic-pressure", "20000"]
     out = subprocess.run(
         [sys.executable, "-m", "flutter_monitor.cli", *args, "--json", "--samples", "20"]
-        + ["--plot", str(png)],
+        + (["--plot", str(png)] if plot else []),
         capture_output=True,
         text=True,
         timeout=600,
@@ -245,7 +247,29 @@ def test_analyze_json_with_uncertainty(tmp_path) -> None:
     assert res["monte_carlo"]["fraction_below_bound"] == mc.fraction_below(
         rep.critical_dynamic_pressure_lower_bound_pa
     )
-    assert png.stat().st_size > 1000
+    assert not plot or png.stat().st_size > 1000
+
+
+def test_analyze_plot_without_a_bound(tmp_path, capsys) -> None:
+    """No onset below lambda_max: no bound (JSON null), and the histogram still drawn."""
+    pytest.importorskip("matplotlib")
+    from flutter_monitor.cli import main
+
+    doc = yaml.safe_load(DEFAULT_YAML.read_text())
+    params = doc["flutter_monitor"]["ros__parameters"]
+    params["mesh"] = {"nx": 8, "ny": 8}
+    params["flutter"] = {"lambda_max": 50.0}
+    params["uncertainty"] = {"e1_cov": 0.05}
+    cfg_path = tmp_path / "u.yaml"
+    cfg_path.write_text(yaml.safe_dump(doc))
+    png = tmp_path / "hist.png"
+    args = ["analyze", str(cfg_path), "--mach", "2", "--dynamic-pressure", "20000", "--json"]
+    assert main([*args, "--samples", "3", "--plot", str(png)]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["uncertainty"]["available"] is False
+    assert res["critical_dynamic_pressure_lower_bound_pa"] is None
+    assert res["monte_carlo"]["fraction_below_bound"] is None
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 # ------------------------------------------------------------------------ coverage
@@ -293,6 +317,7 @@ def test_coverage_monte_carlo_full_path(pid, width, angle, record_property) -> N
 
 
 def test_validation_section_is_generated_in_place(tmp_path) -> None:
+    pytest.importorskip("matplotlib")  # the section embeds the histogram
     from flutter_monitor.validation.robust_report import BEGIN, END, main
 
     page = tmp_path / "validation.md"

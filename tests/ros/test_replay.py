@@ -88,11 +88,17 @@ def test_run_writes_csv_matching_the_engine(tmp_path: Path, text: str, config: P
     assert proc.returncode == 0, proc.stdout + proc.stderr
     lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("t=")]
     n = load_profile(prof).n_samples
-    assert len(lines) >= n - 2
+    # Every sample goes out; how many updates they make depends on how fast the machine
+    # is (the node coalesces inputs it cannot keep up with), but the last sample is
+    # always answered, and every row is the engine's answer to its sample.
+    assert f"{n} samples published" in proc.stdout
+    assert 1 <= len(lines) <= n + 2
+    last_t = max(t for t, _ in load_profile(prof).samples())
     assert "margin=" in lines[0] and "f1=" in lines[0] and "q_cr=" in lines[0]
     with (out / "flight_log.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     assert len(rows) == len(lines)
+    assert float(rows[-1]["t_s"]) == pytest.approx(last_t, abs=1e-9)  # the last sample answered
     mon = FlutterMonitor.from_yaml(config)
     for r in rows[:: max(1, len(rows) // 5)]:
         c = FlightCondition(
