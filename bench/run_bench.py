@@ -222,33 +222,50 @@ def panels_per_process() -> dict:
 
 def robust(n: int, n_updates: int) -> dict:
     """``update`` with the robust lower bound (``uncertainty`` section, issue 14) against the
-    plain ``update`` of the same panel, interleaved on the same conditions in this run."""
+    plain ``update`` of the same panel, interleaved on the same conditions in this run.
+
+    The section tightens the automatic certification target (``ROBUST_LAMBDA_RTOL``), so
+    the bound runs on a larger reduced model than the plain panel's: ``same_engine`` is the
+    plain ``update`` of that model (the bound's own cost is ``robust / same_engine``, the
+    larger engine's ``same_engine / plain``)."""
     unc = SCATTER  # the documented case of docs/validation.md
     plain = FlutterMonitor(_panel(n))
     t0 = time.perf_counter()
     rob = FlutterMonitor(replace(_panel(n), uncertainty=unc))
     pre = time.perf_counter() - t0
+    cfg = _panel(n)
+    same = FlutterMonitor(
+        replace(cfg, reduced=replace(cfg.reduced, lambda_rtol=rob.certificate.lambda_rtol))
+    )
     conds = _conditions(n_updates, seed=14)
     for c in conds[:50]:  # warm-up
         plain.update(c)
+        same.update(c)
         rob.update(c)
     gc.collect()
     gc.freeze()
-    tp, tr, avail = [], [], 0
+    tp, ts, tr, avail = [], [], [], 0
     for c in conds:
         tp.append(plain.update(c).compute_time_s)
+        ts.append(same.update(c).compute_time_s)
         r = rob.update(c)
         tr.append(r.compute_time_s)
         avail += bool(r.robust is not None and r.robust.available)
-    mp, mr = float(np.median(tp)), float(np.median(tr))
+    mp, ms, mr = float(np.median(tp)), float(np.median(ts)), float(np.median(tr))
     return {
         "mesh": f"{n}x{n}",
         "updates": len(conds),
+        "precompute_plain_s": round(plain.precompute_time_s, 3),
         "precompute_with_pieces_s": round(pre, 3),
+        "basis_plain": [plain.certificate.basis_size, plain.certificate.flutter_modes],
+        "basis_robust": [rob.certificate.basis_size, rob.certificate.flutter_modes],
+        "robust_lambda_rtol": rob.certificate.lambda_rtol,
         "plain_update_median_ms": round(mp * 1e3, 4),
+        "same_engine_update_median_ms": round(ms * 1e3, 4),
         "robust_update_median_ms": round(mr * 1e3, 4),
         "robust_update_p99_ms": round(float(np.percentile(tr, 99)) * 1e3, 4),
         "robust_over_plain_ratio": round(mr / mp, 3),
+        "robust_over_same_engine_ratio": round(mr / ms, 3),
         "bound_available_share": round(avail / len(conds), 3),
     }
 

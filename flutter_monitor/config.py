@@ -24,7 +24,8 @@ parameter, its value and what is allowed.
 
 Automatic values: an optional value (``thermal.stress_free_temperature_c``, the other
 optional ``thermal.*`` keys, ``reduced.t_min_c``, ``reduced.t_max_c``,
-``reduced.gradient_max_c``) left out or given as ``.nan`` is automatic (see its section);
+``reduced.gradient_max_c``, ``reduced.lambda_rtol``) left out or given as ``.nan`` is
+automatic (see its section);
 NaN is how the ROS node declares it, so a ``ros2 param dump`` of the node loads back
 unchanged. The ROS node's own parameters (:data:`ROS_NODE_PARAMETERS`, e.g.
 ``use_sim_time``), which a dump also contains, are ignored here.
@@ -48,6 +49,8 @@ from .materials import PlyMaterial
 __all__ = [
     "AeroConfig",
     "ConfigError",
+    "LAMBDA_RTOL",
+    "ROBUST_LAMBDA_RTOL",
     "ROS_NODE_PARAMETERS",
     "DampingConfig",
     "FlutterConfig",
@@ -324,6 +327,17 @@ class DampingConfig:
         return self.aerodynamic or self.structural_ratio > 0.0
 
 
+#: ``reduced.lambda_rtol`` when automatic, without an ``uncertainty`` section [-].
+LAMBDA_RTOL = 1e-3
+#: ``reduced.lambda_rtol`` when automatic, with an ``uncertainty`` section [-]: the robust
+#: margin's sensitivities are only as accurate as the reduced basis, and the default
+#: target leaves them 1.3e-3 (default panel) to 1.4e-2 (a wide angle-ply panel) off the
+#: full path's central differences. This target brings them within 3e-4 on the default,
+#: wide and angle-ply panels of the coverage test (tests/test_robust.py); 4e-6 and looser
+#: accept the basis that 1e-5 does, 6.7e-3 off on one of them.
+ROBUST_LAMBDA_RTOL = 3e-6
+
+
 @dataclass(frozen=True)
 class ReducedConfig:
     """Envelope, certification and size of the online engine's reduced model.
@@ -341,7 +355,15 @@ class ReducedConfig:
     ``max_size``: largest reduced basis the certification may grow to before it gives up.
     ``lambda_rtol`` and ``frequency_rtol``: the agreement with the full-order path that
     the certification demands on its validation fields (``validation_fields`` seeded
-    random fields beside the envelope's corners and centre).
+    random fields beside the envelope's corners and centre). ``lambda_rtol`` left out
+    (``None`` or NaN) is automatic (:attr:`PanelConfig.lambda_rtol`): :data:`LAMBDA_RTOL`,
+    or :data:`ROBUST_LAMBDA_RTOL` with an ``uncertainty`` section, which the robust
+    margin's sensitivities need (they are as accurate as the reduced basis); where the
+    certification cannot reach that within ``max_size`` it keeps the basis certified to
+    :data:`LAMBDA_RTOL` and the robust result says so. An explicit value is used as given;
+    looser than :data:`ROBUST_LAMBDA_RTOL` with an ``uncertainty`` section, the robust
+    result carries a note that its sensitivities are only as accurate as the
+    certification.
     """
 
     t_min_c: float | None = None
@@ -350,7 +372,7 @@ class ReducedConfig:
     flutter_modes: int = 0
     snapshot_modes: int = 12
     max_size: int = 160
-    lambda_rtol: float = 1e-3
+    lambda_rtol: float | None = None
     frequency_rtol: float = 1e-5
     validation_fields: int = 7
 
@@ -384,8 +406,12 @@ class ReducedConfig:
             raise ConfigError(
                 f"reduced.flutter_modes: {self.flutter_modes!r} must be 0 (automatic) or >= 2"
             )
+        object.__setattr__(self, "lambda_rtol", _automatic("reduced.lambda_rtol", self.lambda_rtol))
         for n, lo, hi in (("lambda_rtol", 1e-8, 0.1), ("frequency_rtol", 1e-10, 0.1)):
-            v = _finite(f"reduced.{n}", getattr(self, n), positive=True)
+            v = getattr(self, n)
+            if v is None:
+                continue  # automatic lambda_rtol
+            v = _finite(f"reduced.{n}", v, positive=True)
             if not lo <= v <= hi:
                 raise ConfigError(f"reduced.{n}: {v!r} must be in [{lo:g}, {hi:g}]")
             object.__setattr__(self, n, v)
@@ -614,6 +640,16 @@ class PanelConfig:
         """The frame's temperature [°C] (automatic: the stress-free temperature)."""
         t = self.thermal.substructure_temperature_c
         return self.stress_free_temperature_c if t is None else t
+
+    @property
+    def lambda_rtol(self) -> float:
+        """The certification's target on ``lambda_cr`` [-]: ``reduced.lambda_rtol``, or
+        automatic :data:`ROBUST_LAMBDA_RTOL` with an ``uncertainty`` section, else
+        :data:`LAMBDA_RTOL`."""
+        v = self.reduced.lambda_rtol
+        if v is not None:
+            return v
+        return ROBUST_LAMBDA_RTOL if self.uncertainty.enabled else LAMBDA_RTOL
 
 
 @dataclass(frozen=True)

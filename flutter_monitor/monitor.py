@@ -32,7 +32,7 @@ import enum
 import logging
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -55,7 +55,7 @@ from .model import PanelModel
 from .modeshape import dominant_half_waves, sine_coefficients
 from .modeshape import half_waves as mode_half_waves
 from .reduced import Certificate, ReducedModel, build_certified_model
-from .robust import RobustBound, RobustPieces, build_pieces, robust_bound
+from .robust import RobustBound, RobustPieces, accuracy_note, build_pieces, robust_bound
 from .thermal import LinearField, TemperatureField
 
 __all__ = ["FlightCondition", "FlutterMonitor", "MonitorReport", "Status"]
@@ -207,11 +207,15 @@ class FlutterMonitor:
         self.reduced: ReducedModel | None = None
         self.certificate: Certificate | None = None
         self.robust_pieces: RobustPieces | None = None
+        self._robust_note = ""
         if solver == "reduced":
             extra = None if config.thermal.inplane_edges == "free" else self._prestress
             self.reduced, self.certificate = build_certified_model(self.model, extra)
             if config.uncertainty.enabled:
                 self.robust_pieces = build_pieces(self.model, self.reduced)
+                self._robust_note = accuracy_note(self.certificate.lambda_rtol)
+                if self._robust_note:
+                    log.warning("robust margin: %s", self._robust_note)
         self._s = np.arange(self.model.mesh.nx + 1) / self.model.mesh.nx
         # Sine coefficients are linear in the mode: those of the basis name any mode online.
         self._basis_sines = (
@@ -401,6 +405,8 @@ class FlutterMonitor:
                     cfg.uncertainty,
                     cfg.flutter,
                 )
+                if self._robust_note:
+                    robust = replace(robust, note=self._robust_note)
                 if not robust.available:
                     warnings.append(f"robust lower bound not available: {robust.reason}")
         waves = None
@@ -466,6 +472,8 @@ class FlutterMonitor:
         if robust is not None and robust.available:
             q_low = robust.q_lower_pa
             margin_low = q_low / q - 1.0 if q >= Q_MIN_PA else math.nan
+            if robust.note:
+                reasons.append(f"robust lower bound: {robust.note}")
             if robust.mode_switch:
                 reasons.append(
                     f"the onset pair switches within the scatter: modes {result.modes} -> "

@@ -7,8 +7,8 @@ read-only; the ``monitor.*`` keys in :data:`RUNTIME_PARAMETERS` can change at ru
 
 Every parameter is declared with a typed value, so that ``ros2 param get`` and
 ``ros2 param dump`` show it: an automatic (unset) optional temperature is declared as
-NaN (:data:`AUTOMATIC`, also the optional ``thermal.*`` keys; its descriptor says what NaN
-stands for; the envelope in use is
+NaN (:data:`AUTOMATIC`, also the optional ``thermal.*`` keys and ``reduced.lambda_rtol``;
+its descriptor says what NaN stands for; the envelope in use is
 in ``/diagnostics``),
 and ``monitor.panel_id`` as the node's name when the configuration leaves it empty.
 """
@@ -22,7 +22,7 @@ from typing import Any
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
 from rclpy.parameter import Parameter
 
-from .config import MonitorConfig, PanelConfig
+from .config import LAMBDA_RTOL, ROBUST_LAMBDA_RTOL, MonitorConfig, PanelConfig
 
 __all__ = ["AUTOMATIC", "RUNTIME_PARAMETERS", "ParamSpec", "coerce_override", "parameter_specs"]
 
@@ -48,6 +48,8 @@ AUTOMATIC: dict[str, str] = {
     "reduced.t_min_c": "the envelope's lower limit from the material table",
     "reduced.t_max_c": "the envelope's upper limit from the material table",
     "reduced.gradient_max_c": "t_max_c - t_min_c",
+    "reduced.lambda_rtol": f"{LAMBDA_RTOL:g}, or {ROBUST_LAMBDA_RTOL:g} with an uncertainty "
+    "section (the robust margin's sensitivities need it)",
 }
 
 _UNITS = {

@@ -24,10 +24,13 @@ validation fields (corners, centre and seeded random uniform and gradient fields
 ``m`` starts two modes above the highest natural mode that takes part in any of
 those onsets, and the basis grows until, on every validation field, the reduced
 onset is found exactly where the full one is, ``lambda_cr`` agrees within
-``reduced.lambda_rtol`` and the first six natural frequencies within
-``reduced.frequency_rtol``. The worst errors are the model's
-:class:`Certificate`. If ``reduced.max_size`` is reached first,
-:class:`CertificationError` says why.
+``reduced.lambda_rtol`` (:attr:`~flutter_monitor.config.PanelConfig.lambda_rtol`) and the
+first six natural frequencies within ``reduced.frequency_rtol``. The worst errors are
+the model's :class:`Certificate`. If ``reduced.max_size`` is reached first,
+:class:`CertificationError` says why; with an automatic ``lambda_rtol`` tightened for an
+``uncertainty`` section, the first basis that met the default target
+(:data:`~flutter_monitor.config.LAMBDA_RTOL`) is kept instead (logged; the certificate
+names the target met).
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse.linalg as spla
@@ -52,7 +55,7 @@ from .analysis import (
     natural_modes,
     uniform_buckling_temperature,
 )
-from .config import ConfigError, FlutterConfig
+from .config import LAMBDA_RTOL, ConfigError, FlutterConfig
 from .envelope import Envelope
 from .flutter import FlutterResult, coalescence_boundary
 from .model import PanelModel
@@ -400,9 +403,15 @@ def build_certified_model(
     ``basis`` (the geometric stiffness of thermal prestress), as the monitor adds it.
 
     Raises :class:`CertificationError` when the targets cannot be met within
-    ``reduced.max_size``.
+    ``reduced.max_size`` (module docstring: an automatic tightened ``lambda_rtol`` falls
+    back to :data:`~flutter_monitor.config.LAMBDA_RTOL`).
     """
     cfg = model.config.reduced
+    lambda_rtol = model.config.lambda_rtol
+    # An automatic target tightened for the robust margin: the first basis that meets the
+    # default one is the fallback (it is the basis the default certification returns).
+    fallback_rtol = LAMBDA_RTOL if cfg.lambda_rtol is None and lambda_rtol < LAMBDA_RTOL else None
+    fallback: tuple[ReducedModel, Certificate] | None = None
     env = _unbuckled_envelope(model, model.config.envelope)
     fields = env.validation_fields(cfg.validation_fields)
     refs = []
@@ -436,6 +445,17 @@ def build_certified_model(
     while True:
         if size > cfg.max_size:
             last = last or f"{m} flutter modes need a basis of at least {size} vectors"
+            if fallback is not None:
+                log.warning(
+                    "reduced.lambda_rtol (automatic %g for the robust margin) not reached "
+                    "within reduced.max_size %d (%s): keeping the basis certified to %g; the "
+                    "robust margin's sensitivities are only as accurate as that",
+                    lambda_rtol,
+                    cfg.max_size,
+                    last,
+                    fallback_rtol,
+                )
+                return fallback
             raise CertificationError(
                 f"reduced.max_size: {cfg.max_size!r} is too small to certify the online "
                 f"engine against the full path ({last}); allowed: a larger reduced.max_size "
@@ -468,7 +488,7 @@ def build_certified_model(
             return None if extra is None else extra(field, red.basis)
 
         lam_err, f_err, worst, why = _errors(red, model, refs, extra_r)
-        ok = lam_err <= cfg.lambda_rtol and f_err <= cfg.frequency_rtol
+        ok = lam_err <= lambda_rtol and f_err <= cfg.frequency_rtol
         log.info(
             "reduced model r=%d, m=%d: lambda_cr error %.3g, frequency error %.3g%s",
             red.size,
@@ -477,24 +497,31 @@ def build_certified_model(
             f_err,
             "" if ok else f" ({why or 'above target'})",
         )
+        cert = Certificate(
+            lam_err,
+            f_err,
+            lambda_rtol,
+            cfg.frequency_rtol,
+            len(refs),
+            len(onsets),
+            m,
+            red.size,
+            env,
+            worst,
+        )
         if ok:
-            cert = Certificate(
-                lam_err,
-                f_err,
-                cfg.lambda_rtol,
-                cfg.frequency_rtol,
-                len(refs),
-                len(onsets),
-                m,
-                red.size,
-                env,
-                worst,
-            )
             return red, cert
+        if (
+            fallback is None
+            and fallback_rtol is not None
+            and lam_err <= fallback_rtol
+            and f_err <= cfg.frequency_rtol
+        ):
+            fallback = (red, replace(cert, lambda_rtol=fallback_rtol))
         last = why or (
-            f"worst lambda_cr error {lam_err:.3g} (target {cfg.lambda_rtol:g}) at {worst}, "
+            f"worst lambda_cr error {lam_err:.3g} (target {lambda_rtol:g}) at {worst}, "
             f"frequency error {f_err:.3g} (target {cfg.frequency_rtol:g})"
         )
-        if cfg.flutter_modes == 0 and (lam_err > cfg.lambda_rtol or why):
+        if cfg.flutter_modes == 0 and (lam_err > lambda_rtol or why):
             m += 2
         size = max(size + 12, 3 * m + 12)

@@ -36,6 +36,14 @@ lower of ``q_lin`` and ``q_cr(p*)``, which catches a switch of the onset pair al
 gradient. Only an onset below ``q_lin`` can lower the bound, so that search stops at
 ``q_lin``.
 
+**Accuracy.** The sensitivities are as accurate as the reduced basis: the null vectors
+enter to first order. The certification's automatic target with an ``uncertainty``
+section (:data:`~flutter_monitor.config.ROBUST_LAMBDA_RTOL`) brings them within 1e-3 of
+central differences of the full path; a looser certification (an explicit
+``reduced.lambda_rtol``, or the fallback where the tight one cannot be met within
+``reduced.max_size``) keeps the bound, with a note that says so
+(:func:`accuracy_note`, :attr:`RobustBound.note`).
+
 Valid for the undamped coalescence boundary with stress-free expansion (the config
 refuses other combinations).
 """
@@ -49,7 +57,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.special import ndtri
 
-from .config import FlutterConfig, UncertaintyConfig
+from .config import ROBUST_LAMBDA_RTOL, FlutterConfig, UncertaintyConfig
 from .flutter import FlutterResult
 from .laminate import layup_matrices, reduced_stiffness
 from .materials import PlyProperties
@@ -60,6 +68,7 @@ __all__ = [
     "PARAMETERS",
     "RobustBound",
     "RobustPieces",
+    "accuracy_note",
     "build_pieces",
     "layup_angle_derivatives",
     "material_derivatives",
@@ -80,6 +89,18 @@ _NULL_RATIO = 1e-7
 _JORDAN_TOL = 1e-3
 #: Smallest ``|y^T a_f x| / ||a_f||`` (unit x, y) for a trusted derivative.
 _DENOMINATOR_MIN = 1e-8
+
+
+def accuracy_note(lambda_rtol: float) -> str:
+    """Why the sensitivities may miss the full path's by more than 1e-3, for a reduced
+    model certified to ``lambda_rtol`` [-]: empty at :data:`ROBUST_LAMBDA_RTOL` or tighter."""
+    if lambda_rtol <= ROBUST_LAMBDA_RTOL:
+        return ""
+    return (
+        f"the sensitivities are only as accurate as the certification (lambda_cr to "
+        f"{lambda_rtol:g}; they need reduced.lambda_rtol <= {ROBUST_LAMBDA_RTOL:g}, the "
+        "automatic value, to agree with the full path to 1e-3)"
+    )
 
 
 def parameter_names(n_plies: int) -> tuple[str, ...]:
@@ -219,6 +240,9 @@ class RobustBound:
         ``q_linear_pa``)
     q_lower_pa : the lower of the two [Pa]
     mode_switch : the design point's onset pair differs from the nominal one
+    note : set when the reduced model is certified more loosely than the sensitivities
+        need (:func:`accuracy_note`): the bound stands, its sensitivities are as accurate
+        as the certification; empty otherwise
     """
 
     available: bool
@@ -233,6 +257,7 @@ class RobustBound:
     design_modes: tuple[int, int] | None = None
     q_lower_pa: float = math.nan
     mode_switch: bool = False
+    note: str = ""
 
 
 def sigmas(unc: UncertaintyConfig, n_plies: int) -> NDArray:

@@ -87,6 +87,7 @@ def robust_section(config: Path, out: Path, samples: int = 400, seed: int = 14) 
     lo, hi = binom.ppf([0.005, 0.995], samples, p_fail)
     which = "design point" if np.isfinite(rb.q_design_pa) else "first order"
     m_low, m_nom = rep.margin_lower_bound, rep.margin
+    cert = mon.certificate
     share = f"{below} ({below / samples:.2%}; 99 % binomial band of {p_fail:g}: "
     share += f"{int(lo)} to {int(hi)})"
     emp = f"{q_emp:.6g} Pa (bound / quantile = {bound / q_emp:.4f})"
@@ -99,7 +100,11 @@ density {SCATTER.thickness_cov:.0%}, each ply angle {SCATTER.ply_angle_sigma_deg
 normal draws). The online engine (`FlutterMonitor.update`, reduced and certified) gives the
 sensitivities of the onset (exceptional point) without a new search, the first-order bound
 `q_cr (1 - z sigma_rel)` with `z = Phi^-1({SCATTER.probability:g})` and the onset at the design
-point; the bound is the lower of the two ({which} here).
+point; the bound is the lower of the two ({which} here). The engine is certified to
+`lambda_cr` within {cert.lambda_rtol:g} of the full path (the automatic `reduced.lambda_rtol`
+with an `uncertainty` section; reduced basis r = {cert.basis_size}, {cert.flutter_modes} flutter
+modes), which keeps the sensitivities within 1e-3 of the full path's central differences
+(`tests/test_robust.py`).
 
 | | value |
 |---|---|

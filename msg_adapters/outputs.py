@@ -131,6 +131,8 @@ def report_values(report: Any) -> dict[str, Any]:
         out["lower_bound_available"] = rb.available
         if not rb.available:
             out["lower_bound_reason"] = rb.reason
+        if getattr(rb, "note", ""):
+            out["lower_bound_note"] = rb.note
         out["lower_bound_sigma_rel"] = rb.sigma_rel
         out["lower_bound_linear_pa"] = rb.q_linear_pa
         out["lower_bound_design_point_pa"] = rb.q_design_pa

@@ -37,10 +37,12 @@ def test_nan_is_automatic_like_omitted(tmp_path) -> None:
         _with(
             tmp_path,
             "    thermal: {stress_free_temperature_c: .nan}\n"
-            "    reduced: {t_min_c: .nan, t_max_c: .NaN, gradient_max_c: .nan}\n",
+            "    reduced: {t_min_c: .nan, t_max_c: .NaN, gradient_max_c: .nan,\n"
+            "              lambda_rtol: .nan}\n",
         )
     )
     assert nan.panel == omitted.panel
+    assert nan.panel.reduced.lambda_rtol is None and nan.panel.lambda_rtol == 1e-3
     assert nan.panel.reduced.t_min_c is None and nan.panel.thermal.stress_free_temperature_c is None
     # Automatic values: the envelope from the material table, the first table temperature.
     lo, hi = default_limits(omitted.panel.material)
@@ -103,6 +105,7 @@ def test_ros_node_parameters_in_a_dump_are_ignored(tmp_path) -> None:
         "material.density_kg_m3": 2000.0,
         "material.alpha1_per_c": [0.0, 0.0],
         "reduced.t_min_c": math.nan,
+        "reduced.lambda_rtol": math.nan,
         "mesh.nx": 10,
         "mesh.ny": 10,
         "use_sim_time": False,

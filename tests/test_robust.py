@@ -17,6 +17,8 @@ from scipy.stats import binom
 
 from flutter_monitor.analysis import beta_of_mach
 from flutter_monitor.config import (
+    LAMBDA_RTOL,
+    ROBUST_LAMBDA_RTOL,
     ConfigError,
     DampingConfig,
     MeshConfig,
@@ -27,6 +29,7 @@ from flutter_monitor.health import Level, assess
 from flutter_monitor.model import PanelModel
 from flutter_monitor.monitor import FlightCondition, FlutterMonitor, Status
 from flutter_monitor.montecarlo import full_q_cr, monte_carlo, perturbed_config
+from flutter_monitor.reduced import CertificationError
 from flutter_monitor.robust_report import SCATTER  # the documented case's scatter
 from flutter_monitor.thermal import LinearField
 
@@ -34,14 +37,21 @@ MACH, Q_PA = 2.0, 20000.0
 FIELD = LinearField(20.0, 20.0)
 
 
+#: The default certification target, given explicitly where a check does not depend on the
+#: basis's accuracy (the bound's arithmetic, the pieces, the refusals): a faster start-up.
+FAST = LAMBDA_RTOL
+
+
 def _panel(
     width: float = 0.3,
     angle: float | None = None,
-    lambda_rtol: float = 1e-3,
+    lambda_rtol: float | None = None,
     layup: tuple[float, ...] | None = None,
 ):
     """The default panel on a coarse 8 x (8 b/a) mesh, optionally with the symmetric
-    angle-ply [t/-t/-t/t]_2 layup or ``layup``, with the scatter :data:`SCATTER`."""
+    angle-ply [t/-t/-t/t]_2 layup or ``layup``, with the scatter :data:`SCATTER`.
+    ``lambda_rtol`` ``None``: the default (automatic) ``reduced`` section, as a user who
+    adds an ``uncertainty`` section has it."""
     cfg = load_config(DEFAULT_YAML).panel
     plate = cfg.plate
     if angle is not None:
@@ -99,47 +109,128 @@ def test_section_from_yaml_and_unsupported_combinations(default_panel) -> None:
 
 
 # ------------------------------------------------------------------------ sensitivities
-def _fd(cfg, name_index: int, step: float) -> float:
-    """Central difference of ln q_cr of the FULL path for one parameter."""
+#: (id, width [m], angle-ply angle [deg] or None): the default panel and three whose
+#: onset pair switches within the scatter (shown by the coverage test).
+COVERAGE_PANELS = [
+    ("default", 0.3, None),
+    ("wide-83", 0.6, 83.0),
+    ("wide-82", 0.6, 82.0),
+    ("wider-19.3", 0.9, 19.3),
+]
+
+
+def _fd(cfg, name_index: int, step: float, pair) -> float:
+    """Central difference of ln q_cr of the FULL path for one parameter.
+
+    The step shrinks tenfold until the onset pair (half-wave numbers) at both ends is the
+    nominal ``pair``: a switch of the pair within the step is a kink of q_cr, not its
+    derivative (wide-83: theta_1 0.2 deg below nominal onsets on another pair).
+    """
     beta = beta_of_mach(MACH)
     dp = np.zeros(6 + len(cfg.plate.layup_deg))
-    dp[name_index] = step
-    qp, _ = full_q_cr(perturbed_config(cfg, dp), FIELD, beta)
-    qm, _ = full_q_cr(perturbed_config(cfg, -dp), FIELD, beta)
-    return (math.log(qp) - math.log(qm)) / (2.0 * step)
+    for h in (step, step / 10.0, step / 100.0):
+        dp[name_index] = h
+        qp, pp = full_q_cr(perturbed_config(cfg, dp), FIELD, beta)
+        qm, pm = full_q_cr(perturbed_config(cfg, -dp), FIELD, beta)
+        if pp == pm == pair:
+            return (math.log(qp) - math.log(qm)) / (2.0 * h)
+    raise AssertionError(f"parameter {name_index}: the onset pair switches within {h}")
 
 
 @pytest.mark.parametrize(
-    "width, angle, lambda_rtol",
-    [(0.3, None, 1e-6), (0.45, 30.0, 1e-7)],
-    ids=["default", "wide-angle-ply"],
+    "width, angle",
+    [
+        pytest.param(w, a, id=pid, marks=[pytest.mark.slow] if w > 0.6 else [])
+        for pid, w, a in COVERAGE_PANELS
+    ],
 )
-def test_sensitivities_equal_full_path_differences(width, angle, lambda_rtol) -> None:
-    # The reduced engine's derivatives are as accurate as its certified lambda_cr (the
-    # null vectors enter to first order): certified here to 1e-7. With the default 1e-3
-    # they agree to about 1.3e-3, with 1e-5 to 1.7e-3 (angles) (docs/validation.md).
-    cfg = _panel(width, angle, lambda_rtol=lambda_rtol)
-    r = FlutterMonitor(cfg).update(FlightCondition(MACH, Q_PA, 20.0, 20.0))
+def test_sensitivities_equal_full_path_differences(width, angle) -> None:
+    """The config a user writes (default ``reduced`` section plus ``uncertainty``): the
+    certification tightens itself (``ROBUST_LAMBDA_RTOL``), and every sensitivity equals
+    the full path's central difference to 1e-3. (With the default 1e-3 target they are
+    1.3e-3 off on the default panel and 1.4e-2 on wide-82.)"""
+    cfg = _panel(width, angle)
+    assert cfg.reduced.lambda_rtol is None and cfg.lambda_rtol == ROBUST_LAMBDA_RTOL
+    mon = FlutterMonitor(cfg)
+    assert mon.certificate.lambda_rtol == ROBUST_LAMBDA_RTOL
+    assert mon.certificate.lambda_rel_error <= ROBUST_LAMBDA_RTOL
+    r = mon.update(FlightCondition(MACH, Q_PA, 20.0, 20.0))
     rb = r.robust
     assert rb is not None and rb.available, r.reasons
+    assert rb.note == "" and not any("only as accurate" in s for s in r.reasons)
+    _, pair = full_q_cr(perturbed_config(cfg, np.zeros(len(rb.names))), FIELD, beta_of_mach(MACH))
     for i, name in enumerate(rb.names):
         # Density: a larger step, as the full path's solver noise (~1e-8 in q) is all
         # there is to difference.
         step = {"density": 5e-2}.get(name, 0.2 if name.startswith("theta") else 1e-3)
-        fd = _fd(cfg, i, step)
+        fd = _fd(cfg, i, step, pair)
         assert rb.sensitivities[i] == pytest.approx(fd, rel=1e-3, abs=1e-6), name
     # The density moves no undamped onset (a scalar mass factor): exactly zero, and the
     # full path agrees to its solver noise.
     assert rb.sensitivities[rb.names.index("density")] == 0.0
-    assert abs(_fd(cfg, 5, 0.2)) < 1e-6
+    assert abs(_fd(cfg, 5, 0.2, pair)) < 1e-6
     # A symmetric laminate's onset scales as D ~ t^3.
     assert rb.sensitivities[rb.names.index("thickness")] == pytest.approx(3.0, abs=1e-4)
+
+
+def test_certification_target_follows_the_uncertainty_section() -> None:
+    """``reduced.lambda_rtol`` left out (or NaN) is automatic: the default target, tightened
+    by an ``uncertainty`` section; an explicit value is kept either way."""
+    base = load_config(DEFAULT_YAML).panel
+    assert base.reduced.lambda_rtol is None and base.lambda_rtol == LAMBDA_RTOL == 1e-3
+    robust = replace(base, uncertainty=SCATTER)
+    assert robust.lambda_rtol == ROBUST_LAMBDA_RTOL < LAMBDA_RTOL
+    for v in (1e-3, 1e-5):
+        assert replace(robust, reduced=replace(base.reduced, lambda_rtol=v)).lambda_rtol == v
+    doc = yaml.safe_load(DEFAULT_YAML.read_text())["flutter_monitor"]["ros__parameters"]
+    doc["uncertainty"] = {"e1_cov": 0.05}
+    doc["reduced"] = {"lambda_rtol": math.nan}
+    assert config_from_mapping(doc).panel.lambda_rtol == ROBUST_LAMBDA_RTOL
+    doc["reduced"] = {"lambda_rtol": 0.5}
+    with pytest.raises(ConfigError, match=r"reduced.lambda_rtol: 0.5 must be in \[1e-08, 0.1\]"):
+        config_from_mapping(doc)
+
+
+def test_a_looser_certification_is_noted_not_hidden() -> None:
+    """An explicit ``reduced.lambda_rtol`` looser than the sensitivities need is used, and
+    the robust result says that its sensitivities are only as accurate as that."""
+    cfg = _panel(lambda_rtol=FAST)
+    mon = FlutterMonitor(cfg)
+    assert mon.certificate.lambda_rtol == FAST
+    r = mon.update(FlightCondition(MACH, Q_PA, 20.0, 20.0))
+    rb = r.robust
+    assert rb.available and math.isfinite(r.critical_dynamic_pressure_lower_bound_pa)
+    assert "only as accurate as the certification" in rb.note and "0.001" in rb.note
+    assert f"robust lower bound: {rb.note}" in r.reasons
+    assert r.status is Status.OK  # a note: the bound stands
+    from msg_adapters.outputs import report_values
+
+    assert report_values(r)["lower_bound_note"] == rb.note
+
+
+def test_tight_target_falls_back_where_max_size_cannot_reach_it() -> None:
+    """The automatic tight target unreachable within ``reduced.max_size``: the basis the
+    default target certifies, with the note; an explicit tight target stops start-up."""
+    plain = FlutterMonitor(replace(_panel(), uncertainty=replace(SCATTER, enabled=False)))
+    assert plain.certificate.lambda_rtol == LAMBDA_RTOL
+    size = plain.certificate.basis_size
+    cfg = _panel()
+    small = replace(cfg, reduced=replace(cfg.reduced, max_size=size + 24))
+    mon = FlutterMonitor(small)
+    assert mon.certificate.lambda_rtol == LAMBDA_RTOL
+    assert mon.certificate.basis_size == size
+    assert np.array_equal(mon.reduced.basis, plain.reduced.basis)
+    rb = mon.update(FlightCondition(MACH, Q_PA, 20.0, 20.0)).robust
+    assert rb.available and "only as accurate as the certification" in rb.note
+    explicit = replace(small, reduced=replace(small.reduced, lambda_rtol=ROBUST_LAMBDA_RTOL))
+    with pytest.raises(CertificationError, match="reduced.max_size"):
+        FlutterMonitor(explicit)
 
 
 def test_thickness_and_angle_pieces_are_exact() -> None:
     """K(s t) = s K + (s^2 - s) K_B + (s^3 - s) K_D on the basis, against the model
     assembled at the new thickness; dK/dtheta_k against a difference of assemblies."""
-    cfg = _panel(0.45, layup=(30.0, -30.0, 15.0, 45.0))  # unsymmetric: A, B and D
+    cfg = _panel(0.45, lambda_rtol=FAST, layup=(30.0, -30.0, 15.0, 45.0))  # A, B and D
     mon = FlutterMonitor(cfg)
     red, pieces = mon.reduced, mon.robust_pieces
     zq = mon.model.zone_q(FIELD)
@@ -170,7 +261,7 @@ def test_thickness_and_angle_pieces_are_exact() -> None:
 
 
 def test_bound_is_first_order_and_in_the_report() -> None:
-    cfg = _panel()
+    cfg = _panel(lambda_rtol=FAST)
     mon = FlutterMonitor(cfg)
     r = mon.update(FlightCondition(MACH, Q_PA, 20.0, 20.0))
     rb = r.robust
@@ -199,7 +290,7 @@ def test_bound_is_first_order_and_in_the_report() -> None:
 
 
 def test_no_onset_means_no_bound_and_a_warning() -> None:
-    cfg = _panel()
+    cfg = _panel(lambda_rtol=FAST)
     cfg = replace(cfg, flutter=replace(cfg.flutter, lambda_max=50.0))
     r = FlutterMonitor(cfg).update(FlightCondition(MACH, Q_PA, 20.0, 20.0))
     assert r.status is Status.WARN and not r.flutter_found
@@ -208,7 +299,7 @@ def test_no_onset_means_no_bound_and_a_warning() -> None:
 
 
 def test_warn_threshold_on_the_lower_bound() -> None:
-    cfg = _panel()
+    cfg = _panel(lambda_rtol=FAST)
     r = FlutterMonitor(cfg).update(FlightCondition(MACH, Q_PA, 20.0, 20.0))
     # A threshold between the lower-bound margin and the nominal margin.
     thr = 0.5 * (r.margin + r.margin_lower_bound)
@@ -250,14 +341,6 @@ def test_analyze_json_with_uncertainty(tmp_path) -> None:
 
 
 # ------------------------------------------------------------------------ coverage
-#: (id, width [m], angle-ply angle [deg] or None): the default panel and three whose
-#: onset pair switches within the scatter (shown by the test).
-COVERAGE_PANELS = [
-    ("default", 0.3, None),
-    ("wide-83", 0.6, 83.0),
-    ("wide-82", 0.6, 82.0),
-    ("wider-19.3", 0.9, 19.3),
-]
 N_SAMPLES = 300
 
 
@@ -314,7 +397,7 @@ def test_bound_refused_when_the_engine_cannot_vouch_for_it() -> None:
     from flutter_monitor.laminate import reduced_stiffness
     from flutter_monitor.robust import robust_bound
 
-    cfg = _panel()
+    cfg = _panel(lambda_rtol=FAST)
     mon = FlutterMonitor(cfg)
     props = mon.model.material.properties(FIELD.column_edges(cfg.mesh.nx))
     prob = mon.reduced.online_problem(reduced_stiffness(props))

@@ -4,6 +4,7 @@ engine's, bound and sensitivities in /diagnostics, WARN on the lower bound by sw
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -13,10 +14,13 @@ rclpy = pytest.importorskip("rclpy")
 
 from rclpy.context import Context  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
 from ros_probe import Probe, new_domain_id  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
 from flutter_monitor.config import (  # noqa: E402
+    ROBUST_LAMBDA_RTOL,
+    ConfigError,
     MeshConfig,
     MonitorConfig,
     NodeConfig,
@@ -111,9 +115,29 @@ def test_lower_bound_topics_and_diagnostics(context, on_lower) -> None:
         )
         if on_lower:
             assert "lower-bound margin" in d.message
+        # The automatic certification target: NaN as a parameter, tightened by the section
+        # on the node's path as on the library's (no note: the sensitivities hold).
+        p = node.get_parameter("reduced.lambda_rtol")
+        assert p.type_ is Parameter.Type.DOUBLE and math.isnan(p.value)
+        assert "NaN = automatic" in node.describe_parameter("reduced.lambda_rtol").description
+        assert node.config.panel.lambda_rtol == ROBUST_LAMBDA_RTOL
+        assert node.monitor.certificate.lambda_rtol == ROBUST_LAMBDA_RTOL
+        assert "lower_bound_note" not in d.values
     finally:
         probe.destroy()
         node.destroy_node()
+
+
+def test_explicit_lambda_rtol_parameter_is_kept(context) -> None:
+    """``reduced.lambda_rtol`` given as a parameter overrides the automatic value: the
+    node's panel then differs from the automatically certified engine's."""
+    with pytest.raises(ConfigError, match="built for another panel"):
+        FlutterMonitorNode(
+            _config(False),
+            monitor=_monitor(False),
+            context=context,
+            parameter_overrides=[Parameter("reduced.lambda_rtol", value=1e-3)],
+        )
 
 
 def test_no_lower_bound_topics_without_the_section(context) -> None:
