@@ -340,7 +340,7 @@ LAMBDA_RTOL = 1e-3
 #: margin's sensitivities are only as accurate as the reduced basis, and the default
 #: target leaves them 1.3e-3 (default panel) to 1.4e-2 (a wide angle-ply panel) off the
 #: full path's central differences. This target brings them within 3e-4 on the default,
-#: wide and angle-ply panels of the coverage test (tests/test_robust.py); 4e-6 and looser
+#: wide and angle-ply panels of the coverage test (tests/core/test_robust.py); 4e-6 and looser
 #: accept the basis that 1e-5 does, 6.7e-3 off on one of them.
 ROBUST_LAMBDA_RTOL = 3e-6
 
