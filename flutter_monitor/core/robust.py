@@ -159,6 +159,11 @@ class RobustPieces:
     ``k_theta``: ``(n_plies, Z, r*r)`` projected ``dG/dtheta_k`` [per degree]; ``k_sens``:
     the nominal pieces, ``k_d`` and ``k_b`` stacked, contracted with ``y (x) x`` in one
     product online.
+
+    ``k_theta`` and ``k_sens`` are stored in single precision: the two products with them
+    are the bound's largest online cost and bound by memory traffic, and their rounding
+    (about 1e-7 relative) is far below the 1e-3 to which the sensitivities are certified.
+    ``k_b`` and ``k_d``, which build the design point's stiffness, stay in double.
     """
 
     k_b: NDArray | None
@@ -180,10 +185,15 @@ def build_pieces(model: PanelModel, reduced: ReducedModel) -> RobustPieces:
     k_b = _projected(model, v, gb)
     k_d = _projected(model, v, gd)
     dg = layup_angle_derivatives(plate.layup_deg, plate.thickness_m)
-    k_theta = np.stack([_projected(model, v, d) for d in dg])
+    k_theta = np.stack([_projected(model, v, d) for d in dg]).astype(np.float32)
     if not np.any(gb):
-        return RobustPieces(None, k_d, k_theta, np.vstack([reduced.k_zone, k_d]))
-    return RobustPieces(k_b, k_d, k_theta, np.vstack([reduced.k_zone, k_d, k_b]))
+        return RobustPieces(None, k_d, k_theta, _single(reduced.k_zone, k_d))
+    return RobustPieces(k_b, k_d, k_theta, _single(reduced.k_zone, k_d, k_b))
+
+
+def _single(*pieces: NDArray) -> NDArray:
+    """Stack the pieces in single precision (see :class:`RobustPieces`)."""
+    return np.vstack(pieces).astype(np.float32)
 
 
 def _scaled(props: PlyProperties, f: NDArray) -> PlyProperties:
@@ -336,7 +346,8 @@ def robust_bound(
         return unavailable(f"the exceptional point is ill-conditioned (y^T A x = {den:.3g})")
     xr, yr = prob.phi_f @ x, prob.phi_f @ y
     outer = np.outer(yr, xr).ravel()
-    w = pieces.k_sens @ outer  # bilinear forms y_r^T K_piece x_r, zone by zone
+    # Bilinear forms y_r^T K_piece x_r, zone by zone (single-precision product).
+    w = (pieces.k_sens @ outer.astype(np.float32)).astype(float)
     nz = reduced.k_zone.shape[0]
     w_nom, w_d = w[:nz], w[nz : 2 * nz]
     w_b = w[2 * nz :] if pieces.k_b is not None else 0.0
@@ -345,7 +356,11 @@ def robust_bound(
     dq = np.stack([_coef(to_zones(d)) for d in material_derivatives(props)])
     # dK/dtheta_k at the nominal zone stiffness, (n_plies, r*r): the angle sensitivities and
     # the first-order angle term of the design point.
-    k_th = cq @ pieces.k_theta if unc.ply_angle_sigma_deg > 0.0 else None
+    k_th = (
+        (cq.astype(np.float32) @ pieces.k_theta).astype(float)
+        if unc.ply_angle_sigma_deg > 0.0
+        else None
+    )
     num = np.concatenate(
         [
             dq @ w_nom,

@@ -33,7 +33,7 @@ from msg_adapters import DiagnosticLevel  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 COND = FlightCondition(mach=2.0, dynamic_pressure_pa=20e3, t_leading_c=20.0, t_trailing_c=20.0)
 TOPICS = ("flutter/margin_lower_bound", "flutter/critical_dynamic_pressure_lower_bound")
 
