@@ -201,8 +201,14 @@ class ReducedModel:
         p = max(m, N_CERTIFIED_FREQUENCIES)
         krylov = (modes.T @ (self.a_hat @ modes[:, :p])) / kappa[:, None]
         kappa_f, wf = _ritz_enriched(kappa, krylov[:, :m], m)
-        kappa_w, ww = _ritz_enriched(kappa, krylov, p)
-        phi_f, phi_w = modes @ wf, modes @ ww
+        phi_f = modes @ wf
+        a_f = phi_f.T @ self.a_hat @ phi_f
+        if p == m:  # the frequency basis is the flutter basis (m >= 6 modes)
+            kappa_w, phi_w, a_w = kappa_f, phi_f, a_f
+        else:
+            kappa_w, ww = _ritz_enriched(kappa, krylov, p)
+            phi_w = modes @ ww
+            a_w = phi_w.T @ self.a_hat @ phi_w
         return OnlineProblem(
             kappa,
             modes,
@@ -210,10 +216,10 @@ class ReducedModel:
             phi_f,
             wf[:m],
             float(kappa[m - 1]),
-            phi_f.T @ self.a_hat @ phi_f,
+            a_f,
             np.diag(kappa_w),
             phi_w,
-            phi_w.T @ self.a_hat @ phi_w,
+            a_w,
         )
 
     def flutter(self, prob: OnlineProblem, cfg: FlutterConfig) -> FlutterResult:
