@@ -23,8 +23,11 @@ sys.path.insert(0, str(ROOT))
 
 from flutter_monitor.analysis import flutter_analysis, natural_modes  # noqa: E402
 from flutter_monitor.config import MeshConfig, load_config  # noqa: E402
+from flutter_monitor.laminate import reduced_stiffness  # noqa: E402
+from flutter_monitor.membrane import buckling_factor  # noqa: E402
 from flutter_monitor.model import PanelModel  # noqa: E402
 from flutter_monitor.monitor import FlightCondition, FlutterMonitor  # noqa: E402
+from flutter_monitor.reproduce import map_panel  # noqa: E402
 from flutter_monitor.robust_report import SCATTER  # noqa: E402
 from flutter_monitor.thermal import LinearField  # noqa: E402
 
@@ -109,6 +112,76 @@ def online(n: int, n_updates: int, n_full: int) -> dict:
             full_over_reduced_ratio=round(float(np.median(tf) / np.median(tr)), 1),
         )
     return out
+
+
+def _timed_updates(mon: FlutterMonitor, conds: list[FlightCondition]) -> np.ndarray:
+    for c in conds[:50]:  # warm-up
+        mon.update(c)
+    gc.collect()
+    gc.freeze()
+    return np.array([mon.update(c).compute_time_s for c in conds])
+
+
+def thermal(n_updates: int, n_full: int) -> dict:
+    """Issue 11: ``update`` with immovable in-plane edges on the default 10 x 10 laminate
+    (the stability map's expansion coefficients, :func:`~flutter_monitor.reproduce.map_panel`),
+    beside the free-edge update on the same conditions and the full-order thermal update
+    (sparse membrane solve, assembled geometric stiffness, sparse buckling eigsh)."""
+    cfg = map_panel(_panel(10))
+    t0 = time.perf_counter()
+    mon = FlutterMonitor(cfg)
+    pre = time.perf_counter() - t0
+    free = FlutterMonitor(_panel(10))
+    env = mon.certificate.envelope
+    rng = np.random.default_rng(11)
+    conds = []
+    while len(conds) < n_updates:
+        t_le = float(rng.uniform(env.t_min_c, env.t_max_c))
+        t_te = t_le if len(conds) % 2 == 0 else float(rng.uniform(env.t_min_c, env.t_max_c))
+        if env.contains(t_le, t_te):
+            conds.append(FlightCondition(rng.uniform(1.2, 6.0), rng.uniform(1e4, 2e5), t_le, t_te))
+    t_imm = _timed_updates(mon, conds)
+    t_free = _timed_updates(free, conds)
+    # The prestress part alone (reduced membrane, projected K_G, buckling factor).
+    model, red = mon.model, mon.reduced
+    strains = mon._strains
+    s = np.arange(model.mesh.nx + 1) / model.mesh.nx
+    t_pre = []
+    for c in conds:
+        t = time.perf_counter()
+        tp = c.t_leading_c + (c.t_trailing_c - c.t_leading_c) * s
+        qs = reduced_stiffness(model.material.properties(tp))
+        zq = np.stack([qs[:, :-1], qs[:, 1:]], axis=-1)
+        eps = strains(tp)
+        rz = model.thermal_resultants(zq, np.stack([eps[:, :-1], eps[:, 1:]], axis=-1))
+        kg = red.prestress.geometric(zq, rz)
+        buckling_factor(red.stiffness(zq), kg)
+        t_pre.append(time.perf_counter() - t)
+    full = FlutterMonitor(cfg, solver="full")
+    sub = conds[:n_full]
+    t_full = np.array([full.update(c).compute_time_s for c in sub])
+    cert = mon.certificate
+    return {
+        "panel": "default [0/90]4 10x10, immovable edges, alpha = MAP_ALPHA",
+        "precompute_s": round(pre, 3),
+        "basis_size": cert.basis_size,
+        "flutter_modes": cert.flutter_modes,
+        "free_edge_basis_size": free.certificate.basis_size,
+        "free_edge_flutter_modes": free.certificate.flutter_modes,
+        "membrane_size": cert.membrane_size,
+        "resultant_fields": cert.resultant_fields,
+        "prestress_tensors_mb": round(red.prestress.nbytes / 1e6, 3),
+        "certified_buckling_rel_error": cert.buckling_rel_error,
+        "updates": int(t_imm.size),
+        "immovable_update_median_ms": round(float(np.median(t_imm)) * 1e3, 4),
+        "immovable_update_p99_ms": round(float(np.percentile(t_imm, 99)) * 1e3, 4),
+        "prestress_part_median_ms": round(float(np.median(t_pre)) * 1e3, 4),
+        "free_edge_update_median_ms": round(float(np.median(t_free)) * 1e3, 4),
+        "free_edge_update_p99_ms": round(float(np.percentile(t_free, 99)) * 1e3, 4),
+        "full_conditions": int(t_full.size),
+        "full_thermal_update_median_ms": round(float(np.median(t_full)) * 1e3, 3),
+        "full_over_reduced_ratio": round(float(np.median(t_full) / np.median(t_imm)), 1),
+    }
 
 
 def online_random_panels(n_panels: int, n_updates: int) -> dict:
@@ -253,6 +326,10 @@ def robust(n: int, n_updates: int) -> dict:
     }
 
 
+#: Issue 11's targets for the restrained-edge update on the default 10 x 10 laminate.
+THERMAL_TARGETS = {"thermal_update_median_ms_10x10": 1.0, "thermal_update_p99_ms_10x10": 3.0}
+
+
 def _single_threaded() -> int:
     from flutter_monitor.node import limit_blas_threads
 
@@ -266,10 +343,20 @@ def main() -> int:
     p.add_argument(
         "--robust-only", action="store_true", help="only the robust-bound timing (issue 14)"
     )
+    p.add_argument(
+        "--thermal-only",
+        action="store_true",
+        help="only the restrained-edge (thermal prestress) update timing (issue 11)",
+    )
     args = p.parse_args()
     if args.robust_only:
         _single_threaded()
         print(json.dumps({"robust": robust(10, 300), "targets": {"robust_over_plain": 2.0}}))
+        return 0
+    if args.thermal_only:
+        _single_threaded()
+        out = {"thermal": thermal(1000, 20), "targets": THERMAL_TARGETS}
+        print(json.dumps(out, indent=2))
         return 0
     sizes = (10, 20) if args.quick else (10, 20, 30)
     result: dict = {
@@ -286,6 +373,7 @@ def main() -> int:
             online(20, 300 if args.quick else 1000, 0),
         ],
         "robust": robust(10, 300 if args.quick else 1000),
+        "thermal": thermal(300 if args.quick else 1000, 10 if args.quick else 20),
         "precompute_memory": [memory(n) for n in sizes],
         "online_random_panels": online_random_panels(10 if args.quick else 40, 50),
     }
@@ -299,6 +387,7 @@ def main() -> int:
         "update_median_ms_every_random_panel": 1.0,
         "full_over_reduced_ratio_aim": 200,
         "robust_over_plain_ratio": 2.0,
+        **THERMAL_TARGETS,
     }
     print(json.dumps(result, indent=2))
     return 0

@@ -35,9 +35,18 @@ __all__ = [
     "modal_aero",
     "orthonormal_ritz",
     "natural_modes",
+    "buckling_modes",
     "thermal_buckling_factor",
     "uniform_buckling_temperature",
 ]
+
+
+#: Largest ``nu = 1 / mu`` of ``-K_G phi = nu K phi`` taken as no buckling (``mu = inf``):
+#: the round-off of a prestress in tension but for a trace of compression.
+NU_FLOOR = 1e-12
+#: Restarts of the Lanczos buckling solve before the dense fallback (a cluster of
+#: eigenvalues at ``nu = 0`` beside weak compression converges slowly or not at all).
+ARPACK_MAXITER = 50
 
 
 class SingularPanelError(RuntimeError):
@@ -135,7 +144,13 @@ def thermal_buckling_factor(model: PanelModel, field: TemperatureField) -> float
     # -K_G phi = nu K phi; largest nu > 0 gives mu = 1 / nu.
     try:
         vals = spla.eigsh(
-            -kg.tocsc(), k=1, M=k.tocsc(), which="LA", v0=_start(k), return_eigenvectors=False
+            -kg.tocsc(),
+            k=1,
+            M=k.tocsc(),
+            which="LA",
+            v0=_start(k),
+            maxiter=ARPACK_MAXITER,
+            return_eigenvectors=False,
         )
     except spla.ArpackNoConvergence:
         # A cluster at nu = 0 (weak compression beside tension): solve it densely.
@@ -146,7 +161,31 @@ def thermal_buckling_factor(model: PanelModel, field: TemperatureField) -> float
             subset_by_index=[k.shape[0] - 1, k.shape[0] - 1],
         )
     nu = float(vals.max())
-    return 1.0 / nu if nu > 0 else float("inf")
+    return 1.0 / nu if nu > NU_FLOOR else float("inf")
+
+
+def buckling_modes(model: PanelModel, field: TemperatureField, n_modes: int = 3) -> NDArray:
+    """Eigenvectors ``(n_free, <= n_modes)`` of ``K phi = mu (-K_G) phi`` nearest the
+    lowest buckling factor (shift-invert in ARPACK's buckling mode just below it): the
+    shapes the thermal prestress buckles into. Empty where nothing buckles."""
+    mu = thermal_buckling_factor(model, field)
+    if not np.isfinite(mu):
+        return np.zeros((model.n_free, 0))
+    k = model.stiffness(field)
+    kg = model.geometric_stiffness(model.thermal_inplane_forces(field))
+    try:
+        _, vecs = spla.eigsh(
+            k.tocsc(),
+            k=n_modes,
+            M=(-kg).tocsc(),
+            sigma=0.9 * mu,
+            which="LM",
+            mode="buckling",
+            v0=_start(k),
+        )
+    except (RuntimeError, spla.ArpackError):
+        return np.zeros((model.n_free, 0))
+    return vecs
 
 
 def _tension_everywhere(n: NDArray) -> bool:

@@ -341,7 +341,9 @@ class ReducedConfig:
     ``max_size``: largest reduced basis the certification may grow to before it gives up.
     ``lambda_rtol`` and ``frequency_rtol``: the agreement with the full-order path that
     the certification demands on its validation fields (``validation_fields`` seeded
-    random fields beside the envelope's corners and centre).
+    random fields beside the envelope's corners and centre); ``buckling_rtol``: the same
+    for the thermal buckling factor with restrained in-plane edges
+    (:mod:`flutter_monitor.membrane`).
     """
 
     t_min_c: float | None = None
@@ -353,6 +355,7 @@ class ReducedConfig:
     lambda_rtol: float = 1e-3
     frequency_rtol: float = 1e-5
     validation_fields: int = 7
+    buckling_rtol: float = 1e-4
 
     def __post_init__(self) -> None:
         for n in ("t_min_c", "t_max_c"):
@@ -384,7 +387,11 @@ class ReducedConfig:
             raise ConfigError(
                 f"reduced.flutter_modes: {self.flutter_modes!r} must be 0 (automatic) or >= 2"
             )
-        for n, lo, hi in (("lambda_rtol", 1e-8, 0.1), ("frequency_rtol", 1e-10, 0.1)):
+        for n, lo, hi in (
+            ("lambda_rtol", 1e-8, 0.1),
+            ("frequency_rtol", 1e-10, 0.1),
+            ("buckling_rtol", 1e-8, 0.1),
+        ):
             v = _finite(f"reduced.{n}", getattr(self, n), positive=True)
             if not lo <= v <= hi:
                 raise ConfigError(f"reduced.{n}: {v!r} must be in [{lo:g}, {hi:g}]")

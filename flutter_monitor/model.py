@@ -284,6 +284,12 @@ class PanelModel:
         t = field.column_edges(self.mesh.nx)
         q = reduced_stiffness(self.material.properties(t))
         eps = self.material.thermal_strain(t, self.config.stress_free_temperature_c)
+        return q, self.thermal_resultants(q, eps)
+
+    def thermal_resultants(self, q: NDArray, eps: NDArray) -> NDArray:
+        """Thermal resultants relative to the frame ``R = [N_T; M_T] - C [eps_frame; 0]``
+        ``(6, nx, 2)`` [N/m, N] from the zone ply stiffnesses ``q`` ``(4, nx, 2)`` [Pa] and
+        free principal thermal strains ``eps`` ``(2, nx, 2)`` [-]."""
         r = np.einsum("pmk,pzh,mzh->kzh", self.thermal_layup, q, eps)
         eps_f = self.substructure_strain
         if np.any(eps_f):
@@ -294,7 +300,7 @@ class PanelModel:
             # exact zero, so that no stress means no prestress (buckling factor inf).
             tol = ROUNDOFF * scale * np.array([1.0] * 3 + [self.config.plate.thickness_m] * 3)
             r[np.abs(r) <= tol[:, None, None]] = 0.0
-        return q, r
+        return r
 
     def membrane_system(self, field: TemperatureField) -> tuple[sp.csr_matrix, NDArray]:
         """The membrane stiffness ``K_m`` [N/m] and load ``f`` [N] at ``field``, assembled
@@ -323,16 +329,27 @@ class PanelModel:
         if self.config.thermal.inplane_edges == "free":
             return np.zeros((3, n_el, nq))
         q, r = self.membrane_zone_values(field)
+        return self.membrane_forces(self.membrane_displacement(q, r), q, r)
+
+    def membrane_displacement(self, q: NDArray, r: NDArray) -> NDArray:
+        """Solution ``u'`` of ``K_m u' = f`` on the membrane dofs for zone values ``q``
+        ``(4, nx, 2)`` [Pa] and ``r`` ``(6, nx, 2)`` [N/m, N]: shape ``(n_membrane,)`` [m]
+        (a sparse solve; the offline reference of :mod:`flutter_monitor.membrane`)."""
         k, f = self._membrane_operators(q, r)
-        free = self._membrane[0]
-        qe, re_ = q[:, self._columns, :], r[:, self._columns, :]  # (4 | 6, e, 2)
         # Symmetric diagonal scaling: the Hermite dofs (values, slopes, twists) and stiff
         # edge springs span many decades; scaled, the solve keeps its accuracy.
         d = 1.0 / np.sqrt(k.diagonal())
         scale = sp.diags(d)
-        u = np.zeros(self.mesh.n_dofs)
-        u[free] = d * sp.linalg.spsolve((scale @ k @ scale).tocsc(), d * f)
-        ue = u[self.mesh.element_dofs].T  # (48, e)
+        return d * sp.linalg.spsolve((scale @ k @ scale).tocsc(), d * f)
+
+    def membrane_forces(self, u: NDArray, q: NDArray, r: NDArray) -> NDArray:
+        """In-plane forces ``N = C G u' - R`` ``(3, n_elements, nq)`` [N/m] at the Gauss
+        points of the membrane displacement ``u`` ``(n_membrane,)`` and zone values."""
+        free = self._membrane[0]
+        qe, re_ = q[:, self._columns, :], r[:, self._columns, :]  # (4 | 6, e, 2)
+        full = np.zeros(self.mesh.n_dofs)
+        full[free] = u
+        ue = full[self.mesh.element_dofs].T  # (48, e)
         hat = np.stack([1.0 - self.element.xi, self.element.xi])  # (2, q)
         c = np.einsum("pkl,peh,hq->kleq", self.layup, qe, hat, optimize=True)
         nm = self.element.membrane_resultants(c, ue) - np.einsum("keh,hq->keq", re_, hat)

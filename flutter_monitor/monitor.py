@@ -51,6 +51,7 @@ from .flutter import FlutterResult, damped_boundary, damped_eigenvalues
 from .laminate import reduced_stiffness
 from .margin import Q_MIN_PA, flight_margins
 from .materials import MaterialRangeError
+from .membrane import ThermalStrainTable, buckling_factor, build_membrane
 from .model import PanelModel
 from .modeshape import dominant_half_waves, sine_coefficients
 from .modeshape import half_waves as mode_half_waves
@@ -207,9 +208,13 @@ class FlutterMonitor:
         self.reduced: ReducedModel | None = None
         self.certificate: Certificate | None = None
         self.robust_pieces: RobustPieces | None = None
+        restrained = config.thermal.inplane_edges != "free"
+        # Online thermal prestress (restrained in-plane edges): the reduced membrane and
+        # its geometric stiffness on the bending basis (flutter_monitor.membrane).
+        self._strains = ThermalStrainTable.of(self.model) if restrained else None
         if solver == "reduced":
-            extra = None if config.thermal.inplane_edges == "free" else self._prestress
-            self.reduced, self.certificate = build_certified_model(self.model, extra)
+            membrane = build_membrane(self.model) if restrained else None
+            self.reduced, self.certificate = build_certified_model(self.model, membrane=membrane)
             if config.uncertainty.enabled:
                 self.robust_pieces = build_pieces(self.model, self.reduced)
         self._s = np.arange(self.model.mesh.nx + 1) / self.model.mesh.nx
@@ -281,12 +286,13 @@ class FlutterMonitor:
         if field is None:
             t_le, t_te = float(c.t_leading_c), float(c.t_trailing_c)
             field_: TemperatureField = LinearField(t_le, t_te)
-            props = model.material.properties(t_le + (t_te - t_le) * self._s)
+            t_points = t_le + (t_te - t_le) * self._s
             to_zones = _station_zones
         else:
             field_ = field
-            props = model.material.properties(field.column_edges(model.mesh.nx))
+            t_points = field.column_edges(model.mesh.nx)
             to_zones = _same_zones
+        props = model.material.properties(t_points)
         zone_q = to_zones(reduced_stiffness(props))
         extrapolated = bool(np.any(props.extrapolated))
         if extrapolated:
@@ -304,11 +310,19 @@ class FlutterMonitor:
         beta = beta_of_mach(float(c.mach), cfg.aero.beta)
         lam_now = model.lambda_from_q(float(c.dynamic_pressure_pa), beta)
 
-        mu_buckle = (
-            math.inf
-            if cfg.thermal.inplane_edges == "free"
-            else thermal_buckling_factor(model, field_)
-        )
+        kg = k_red = None
+        if cfg.thermal.inplane_edges == "free":
+            mu_buckle = math.inf
+        elif self.reduced is not None and self.reduced.prestress is not None:
+            # Online: reduced membrane solve and geometric stiffness from precomputed
+            # pieces, and the buckling factor of the small r x r problem.
+            assert self._strains is not None
+            r_zone = model.thermal_resultants(zone_q, to_zones(self._strains(t_points)))
+            kg = self.reduced.prestress.geometric(zone_q, r_zone)
+            k_red = self.reduced.stiffness(zone_q)
+            mu_buckle = buckling_factor(k_red, kg)
+        else:
+            mu_buckle = thermal_buckling_factor(model, field_)
         if mu_buckle <= 1.0:
             return MonitorReport(
                 Status.ERROR,
@@ -326,12 +340,7 @@ class FlutterMonitor:
         # 2. The modal problem, reduced or full.
         damped = cfg.damping.enabled and cfg.damping.aerodynamic
         if self.reduced is not None:
-            extra = (
-                None
-                if cfg.thermal.inplane_edges == "free"
-                else self._prestress(field_, self.reduced.basis)
-            )
-            prob = self.reduced.online_problem(zone_q, extra)
+            prob = self.reduced.online_problem(zone_q, kg, k_red)
             kappa, kappa_f, kappa_trust = prob.kappa, prob.kappa_f, prob.kappa_max
             a_hat, k_w, a_w = prob.a_f, prob.k_w, prob.a_w
             g_hat = self._reduced_g_hat(prob.phi_f, float(c.mach)) if damped else None
@@ -431,11 +440,6 @@ class FlutterMonitor:
         return env.contains(float(t.min()), float(t.max())) and env.contains(
             float(t.max()), float(t.min())
         )
-
-    def _prestress(self, field_: TemperatureField, basis: NDArray) -> NDArray:
-        """Reduced geometric stiffness of the thermal in-plane forces, in kappa units."""
-        kg = self.model.geometric_stiffness(self.model.thermal_inplane_forces(field_))
-        return (basis.T @ (kg @ basis)) / self.model.omega_ref**2
 
     def _reduced_g_hat(self, phi: NDArray, mach: float) -> NDArray:
         assert self.reduced is not None

@@ -32,6 +32,7 @@ onset is found exactly where the full one is, ``lambda_cr`` agrees within
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 from collections.abc import Callable
@@ -45,16 +46,25 @@ from scipy.linalg.lapack import dsygvd as _dsygvd
 from .analysis import (
     FlutterAnalysis,
     SingularPanelError,
+    buckling_modes,
     effective_stiffness,
     flutter_analysis,
     krylov_vectors,
     m_orthonormalize,
     natural_modes,
+    thermal_buckling_factor,
     uniform_buckling_temperature,
 )
 from .config import ConfigError, FlutterConfig
 from .envelope import Envelope
 from .flutter import FlutterResult, coalescence_boundary
+from .membrane import (
+    NU_FLOOR,
+    ReducedMembrane,
+    ReducedPrestress,
+    buckling_factor,
+    project_prestress,
+)
 from .model import PanelModel
 from .thermal import LinearField, TemperatureField
 
@@ -70,9 +80,16 @@ log = logging.getLogger(__name__)
 
 #: Natural frequencies compared by the certification (and reported by the monitor).
 N_CERTIFIED_FREQUENCIES = 6
+#: Buckling modes per training field among the snapshots (restrained in-plane edges).
+N_BUCKLING_MODES = 3
 #: With restrained in-plane edges the envelope stops at this share of the uniform
 #: buckling temperature rise (near buckling the lowest frequency tends to zero).
 BUCKLING_SHARE = 0.9
+
+
+#: Buckling factors above ``1 / BUCKLING_NU_SCALE`` are compared by their inverse ``nu``:
+#: a nearly tension-only prestress has ``nu`` at the round-off of the resultants.
+BUCKLING_NU_SCALE = 1e-2
 
 
 class CertificationError(ConfigError):
@@ -94,6 +111,11 @@ class Certificate:
     basis_size : ``r``, size of the reduced basis
     envelope : the certified temperature envelope
     worst_field : the validation field with the worst ``lambda_cr`` error
+    buckling_rel_error : with restrained in-plane edges, the worst relative error of the
+        reduced thermal buckling factor ``mu``: ``|nu_r - nu| / max(nu_r, nu, 0.01)`` with
+        ``nu = 1 / mu`` (``nan`` with free edges) [-]; ``buckling_rtol`` its target
+    membrane_size, resultant_fields : sizes ``s`` and ``d`` of the reduced membrane
+        (:mod:`flutter_monitor.membrane`); ``membrane_rel_error`` its worst resultant error
     """
 
     lambda_rel_error: float
@@ -106,10 +128,15 @@ class Certificate:
     basis_size: int
     envelope: Envelope
     worst_field: str
+    buckling_rel_error: float = math.nan
+    buckling_rtol: float = math.nan
+    membrane_size: int = 0
+    resultant_fields: int = 0
+    membrane_rel_error: float = math.nan
 
     def summary(self) -> str:
         """One line for logs and diagnostics."""
-        return (
+        text = (
             f"certified on {self.fields} fields in {self.envelope.t_min_c:g}..."
             f"{self.envelope.t_max_c:g} °C (gradient <= {self.envelope.gradient_max_c:g} °C): "
             f"lambda_cr within {self.lambda_rel_error:.2e} (target {self.lambda_rtol:g}), "
@@ -117,6 +144,13 @@ class Certificate:
             f"{self.frequency_rtol:g}); basis {self.basis_size}, flutter modes "
             f"{self.flutter_modes}"
         )
+        if self.membrane_size:
+            text += (
+                f"; buckling factor within {self.buckling_rel_error:.2e} (target "
+                f"{self.buckling_rtol:g}), membrane {self.membrane_size}, resultant fields "
+                f"{self.resultant_fields}"
+            )
+        return text
 
 
 @dataclass(frozen=True)
@@ -153,6 +187,8 @@ class ReducedModel:
     a_hat : ``(r, r)`` piston-theory matrix in lambda units
     c_aero : ``(r, r)`` aerodynamic damping ``V^T C_a V`` [m²]
     flutter_modes : ``m``, modes of the online flutter basis
+    prestress : the reduced thermal prestress on ``basis`` (restrained in-plane edges), or
+        ``None``
     """
 
     basis: NDArray
@@ -160,6 +196,7 @@ class ReducedModel:
     a_hat: NDArray
     c_aero: NDArray
     flutter_modes: int
+    prestress: ReducedPrestress | None = None
 
     @property
     def size(self) -> int:
@@ -171,7 +208,9 @@ class ReducedModel:
         r = self.size
         return (coef @ self.k_zone).reshape(r, r)
 
-    def online_problem(self, zone_q: NDArray, extra: NDArray | None = None) -> OnlineProblem:
+    def online_problem(
+        self, zone_q: NDArray, extra: NDArray | None = None, stiffness: NDArray | None = None
+    ) -> OnlineProblem:
         """Online step: reduced natural modes, flutter basis and frequency basis.
 
         Both bases are the lowest modes ``Phi_m`` of the reduced stiffness (plus
@@ -179,10 +218,12 @@ class ReducedModel:
         Phi_m``, by one generalised symmetric eigensolve each, in the modal coordinates
         of the reduced stiffness (``K = diag(kappa)``, reduced mass the identity).
 
+        ``stiffness`` is ``self.stiffness(zone_q)`` if the caller has it already.
+
         Raises :class:`~flutter_monitor.analysis.SingularPanelError` if the reduced
         stiffness is not positive definite.
         """
-        kr = self.stiffness(zone_q)
+        kr = self.stiffness(zone_q) if stiffness is None else stiffness
         if extra is not None:
             kr = kr + extra
         kappa, modes = np.linalg.eigh(kr)
@@ -245,7 +286,10 @@ def snapshots(
 ) -> tuple[NDArray, NDArray]:
     """Snapshots at each training field of ``envelope``: the lowest ``snapshot_modes``
     structural modes (with thermal prestress where the panel is restrained and not
-    buckled) and two Krylov blocks ``(K^-1 A)^j Phi`` of the lowest ``krylov_modes``.
+    buckled) and two Krylov blocks ``(K^-1 A)^j Phi`` of the lowest ``krylov_modes``;
+    where restrained, also the lowest buckling modes of the field's prestress
+    (:func:`~flutter_monitor.analysis.buckling_modes`), and those at the envelope's
+    corners (local ones, for the buckling factor of the online path).
 
     Returns ``(protected, rest)``: the lowest ``max(krylov_modes, 6)`` modes of every
     field, which the basis keeps exactly, and the other snapshots, ``(n_free, k)`` each.
@@ -266,6 +310,12 @@ def snapshots(
         rest += krylov_vectors(lu, model.aero, modes[:, :krylov_modes], 2)[1:]
         keep.append(modes[:, :n_keep])
         rest.append(modes[:, n_keep:])
+        if prestressed:
+            rest.append(buckling_modes(model, field, N_BUCKLING_MODES))
+    if prestressed:
+        # The envelope's corners too: a cold leading and hot trailing edge buckles locally.
+        for t_le, t_te in envelope.corners():
+            rest.append(buckling_modes(model, LinearField(t_le, t_te), N_BUCKLING_MODES))
     return np.hstack(keep), np.hstack(rest)
 
 
@@ -390,14 +440,47 @@ def _unbuckled_envelope(model: PanelModel, env: Envelope) -> Envelope:
     return Envelope(env.t_min_c, t_max, min(env.gradient_max_c, t_max - env.t_min_c))
 
 
+def _buckling_error(mu_r: float, mu_f: float) -> float:
+    """``|nu_r - nu_f| / max(nu_r, nu_f, BUCKLING_NU_SCALE)`` with ``nu = 1 / mu`` (0 for
+    ``mu = inf``): the relative error of ``mu`` up to ``1 / BUCKLING_NU_SCALE``; beyond, an
+    error in ``nu`` (a factor of thousands is no buckling either way)."""
+    nu_r = 0.0 if not mu_r < 1.0 / NU_FLOOR else 1.0 / mu_r
+    nu_f = 0.0 if not mu_f < 1.0 / NU_FLOOR else 1.0 / mu_f
+    return abs(nu_r - nu_f) / max(nu_r, nu_f, BUCKLING_NU_SCALE)
+
+
+def _buckling_errors(
+    red: ReducedModel, model: PanelModel, refs: list[tuple[TemperatureField, float]]
+) -> tuple[float, str]:
+    """Worst buckling-factor error of the reduced prestress on ``refs`` (field, full mu)."""
+    assert red.prestress is not None
+    worst, where = 0.0, ""
+    for field, mu_f in refs:
+        q, r = model.membrane_zone_values(field)
+        try:
+            mu_r = buckling_factor(red.stiffness(q), red.prestress.geometric(q, r))
+        except np.linalg.LinAlgError:
+            mu_r = math.nan
+        e = _buckling_error(mu_r, mu_f) if math.isfinite(mu_r) or mu_r == math.inf else math.inf
+        if e > worst:
+            worst, where = e, _describe(field)
+    return worst, where
+
+
 def build_certified_model(
     model: PanelModel,
     extra: Callable[[TemperatureField, NDArray], NDArray | None] | None = None,
+    membrane: ReducedMembrane | None = None,
 ) -> tuple[ReducedModel, Certificate]:
     """Build the online reduced model and certify it on the envelope (module docstring).
 
     ``extra(field, basis)`` gives an optional extra reduced stiffness in kappa units on
-    ``basis`` (the geometric stiffness of thermal prestress), as the monitor adds it.
+    ``basis``, as a caller adds it online. ``membrane`` (restrained in-plane edges) is the
+    reduced membrane of :func:`~flutter_monitor.membrane.build_membrane`: each candidate
+    basis then carries its projected prestress (:attr:`ReducedModel.prestress`), the
+    online geometric stiffness enters the comparison, and the reduced buckling factor must
+    match the full one (:func:`~flutter_monitor.analysis.thermal_buckling_factor`) within
+    ``reduced.buckling_rtol`` on every validation field, buckled ones included.
 
     Raises :class:`CertificationError` when the targets cannot be met within
     ``reduced.max_size``.
@@ -424,6 +507,7 @@ def build_certified_model(
                 f"search cannot certify its result at {_describe(f)}; allowed: a smaller "
                 "flutter.lambda_max or a narrower envelope (reduced.t_min_c, t_max_c)"
             )
+    mu_refs = [] if membrane is None else [(f, thermal_buckling_factor(model, f)) for f in fields]
     onsets = [fa.flutter for _, fa in refs if fa.flutter.found]
     involved = max((max(r.modes or (2,)) for r in onsets), default=2)
     m = cfg.flutter_modes if cfg.flutter_modes > 0 else max(4, involved + 1)
@@ -463,18 +547,28 @@ def build_certified_model(
                 "monitor.solver: full"
             )
         red = project(model, basis, m)
+        if membrane is not None:
+            red = dataclasses.replace(red, prestress=project_prestress(model, membrane, basis))
 
         def extra_r(field: TemperatureField, red: ReducedModel = red) -> NDArray | None:
+            if red.prestress is not None:
+                return red.prestress.geometric(*model.membrane_zone_values(field))
             return None if extra is None else extra(field, red.basis)
 
         lam_err, f_err, worst, why = _errors(red, model, refs, extra_r)
-        ok = lam_err <= cfg.lambda_rtol and f_err <= cfg.frequency_rtol
+        mu_err, mu_where = (
+            (math.nan, "") if membrane is None else _buckling_errors(red, model, mu_refs)
+        )
+        mu_ok = membrane is None or mu_err <= cfg.buckling_rtol
+        ok = lam_err <= cfg.lambda_rtol and f_err <= cfg.frequency_rtol and mu_ok
         log.info(
-            "reduced model r=%d, m=%d: lambda_cr error %.3g, frequency error %.3g%s",
+            "reduced model r=%d, m=%d: lambda_cr error %.3g, frequency error %.3g, "
+            "buckling factor error %.3g%s",
             red.size,
             m,
             lam_err,
             f_err,
+            mu_err,
             "" if ok else f" ({why or 'above target'})",
         )
         if ok:
@@ -490,11 +584,24 @@ def build_certified_model(
                 env,
                 worst,
             )
+            if membrane is not None:
+                cert = dataclasses.replace(
+                    cert,
+                    buckling_rel_error=mu_err,
+                    buckling_rtol=cfg.buckling_rtol,
+                    membrane_size=membrane.size,
+                    resultant_fields=membrane.n_fields,
+                    membrane_rel_error=membrane.rtol,
+                )
             return red, cert
         last = why or (
             f"worst lambda_cr error {lam_err:.3g} (target {cfg.lambda_rtol:g}) at {worst}, "
             f"frequency error {f_err:.3g} (target {cfg.frequency_rtol:g})"
         )
+        if not mu_ok:
+            last += (
+                f", buckling factor error {mu_err:.3g} (target {cfg.buckling_rtol:g}) at {mu_where}"
+            )
         if cfg.flutter_modes == 0 and (lam_err > cfg.lambda_rtol or why):
             m += 2
         size = max(size + 12, 3 * m + 12)

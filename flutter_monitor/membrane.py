@@ -1,0 +1,511 @@
+"""Thermal prestress at online speed: the membrane problem and its geometric stiffness,
+reduced offline and combined online from precomputed pieces (no full-size work online).
+
+The membrane (thermoelastic) problem of :class:`~flutter_monitor.model.PanelModel`, on
+its membrane dofs (immovable or elastic in-plane edges), is affine in the zone values
+(paper Eq 9-13; a zone ``z`` is one half of one element column):
+
+    K_m(Q) u = f(R),   K_m = sum_(z,p) Q_p(z) K_m[z,p] + K_r,   f = sum_(z,k) R_k(z) F[z,k]
+
+with ``Q_p`` the ply stiffnesses ``(Q11, Q12, Q22, Q66)`` [Pa] and ``R`` the thermal
+resultants relative to the frame ``[N_T; M_T] - C [eps_frame; 0]`` [N/m, N].
+
+**Offline** (:func:`build_membrane`):
+
+1. *Membrane basis* ``W`` ``(n_m, s)``, ``K_0``-orthonormal (``K_0``: ``K_m`` at the
+   envelope's mid temperature): a proper orthogonal decomposition of full membrane
+   solutions at training fields over the envelope and of the responses ``K_0^-1 F[z,k]``
+   to a unit resultant in every zone (so any resultant distribution is exact at ``K_0``).
+   Reduced pieces ``W^T K_m[z,p] W``, ``W^T K_r W``, ``W^T F[z,k]``.
+2. *Resultant basis* ``Phi_j`` (``d`` fields ``(3, n_elements, nq)``, orthonormal in the
+   Gauss-weighted ``L2`` product ``<A, B> = sum_(k,e,g) w_g A_k B_k``): a POD of the
+   in-plane resultant fields of those solutions. The resultants are linear in the
+   membrane state through the zone ``A``/``B`` matrices, themselves linear in ``Q``:
+
+       N_k(e,g) = sum_(h,p) Q_p(c_e, h) hat_h(g) sum_l G_p[k,l] eps_l[W y](e,g)
+                  - sum_h R_k(c_e, h) hat_h(g)                                      (1)
+
+   so their coordinates ``c_j = <Phi_j, N>`` are exact contractions of precomputed
+   tensors ``H_Q`` ``(d, nz*4*s)`` and ``H_R`` ``(d, nz*6)``:
+
+       c = H_Q (Q (x) y) - H_R R                                                  (2)
+
+3. Per bending basis ``V`` (:func:`project_prestress`): ``Kg_j = V^T K_G(Phi_j) V /
+   omega_ref^2`` ``(d, r, r)`` in kappa units (Eq 14).
+
+**Online** (:meth:`ReducedPrestress.geometric`), per update: one ``s x s`` solve of the
+reduced membrane system, Eq 2, and ``V^T K_G V / omega_ref^2 = sum_j c_j Kg_j``; the
+buckling factor (:func:`buckling_factor`) is the largest ``nu`` of the ``r x r``
+generalised symmetric problem ``-K_G phi = nu K phi``, ``mu = 1 / nu``.
+
+The exact affine alternative to Eq 2 (``K_G`` pieces per zone, component and membrane
+basis vector) would need ``nz * 4 * s * r^2`` doubles (hundreds of MB for the default
+panel); the resultant basis factors it through ``d`` fields. Its accuracy is certified
+(:func:`build_membrane`: resultants against the full membrane solve on validation fields;
+:func:`~flutter_monitor.reduced.build_certified_model`: the buckling factor, ``lambda_cr``
+and the frequencies against the full path).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg  # noqa: F401  (sp.linalg.splu)
+from numpy.typing import NDArray
+
+from .analysis import NU_FLOOR, m_orthonormalize
+from .envelope import Envelope
+from .model import PanelModel
+from .thermal import LinearField, TemperatureField, UniformField
+
+__all__ = [
+    "MEMBRANE_RTOL",
+    "NU_FLOOR",
+    "ReducedMembrane",
+    "ReducedPrestress",
+    "ThermalStrainTable",
+    "buckling_factor",
+    "build_membrane",
+    "project_prestress",
+]
+
+log = logging.getLogger(__name__)
+
+#: The reduced membrane's resultants must match the full membrane solve within this
+#: relative (Gauss-weighted L2) error on every validation field.
+MEMBRANE_RTOL = 2e-7
+#: Training-grid levels (:func:`_training_fields`) and POD tolerances (largest relative
+#: residual of a training snapshot) tried in turn.
+POD_LADDER = ((1, 1e-7), (1, 1e-8), (2, 1e-9), (2, 1e-10))
+
+
+@dataclass(frozen=True)
+class ReducedMembrane:
+    """The membrane problem on a ``K_0``-orthonormal basis and its resultant basis.
+
+    Attributes
+    ----------
+    basis : ``W`` ``(n_membrane, s)`` [-], ``K_0``-orthonormal
+    k_zone : ``W^T K_m[z, p] W`` ``(nz * 4, s * s)`` [m] (N/m per Pa), order
+        ``(column, half, component)``
+    k_restraint : ``W^T K_r W`` ``(s, s)`` [N/m]
+    f_zone : ``W^T F[z, k]`` ``(nz * 6, s)`` [m], order ``(column, half, k)``
+    n_basis : resultant fields ``Phi_j`` ``(d, 3, n_elements, nq)`` [1/m], orthonormal in
+        ``<A, B> = sum w_g A B``
+    h_strain : ``H_Q`` ``(d, nz * 4 * s)`` [m] (Eq 2): coordinates per ``Q_p(z) y_s``
+    h_thermal : ``H_R`` ``(d, nz * 6)`` [m]: coordinates per unit ``R_k(z)``
+    rtol : achieved worst relative resultant error on the validation fields [-]
+    fields : number of validation fields
+    """
+
+    basis: NDArray
+    k_zone: NDArray
+    k_restraint: NDArray
+    f_zone: NDArray
+    n_basis: NDArray
+    h_strain: NDArray
+    h_thermal: NDArray
+    rtol: float
+    fields: int
+
+    @property
+    def size(self) -> int:
+        """``s``, membrane basis size."""
+        return int(self.basis.shape[1])
+
+    @property
+    def n_fields(self) -> int:
+        """``d``, resultant basis size."""
+        return int(self.n_basis.shape[0])
+
+    @property
+    def nbytes(self) -> int:
+        """Memory of the online tensors [bytes] (the basis and fields are offline only)."""
+        return int(
+            self.k_zone.nbytes
+            + self.k_restraint.nbytes
+            + self.f_zone.nbytes
+            + self.h_strain.nbytes
+            + self.h_thermal.nbytes
+        )
+
+    def state(self, q: NDArray, r: NDArray) -> NDArray:
+        """Reduced membrane state ``y`` ``(s,)`` for zone values ``q`` ``(4, nx, 2)`` [Pa]
+        and ``r`` ``(6, nx, 2)``: ``(sum Q W^T K_m W + W^T K_r W) y = sum R W^T F``."""
+        s = self.size
+        qc = np.transpose(q, (1, 2, 0)).ravel()
+        rc = np.transpose(r, (1, 2, 0)).ravel()
+        k = (qc @ self.k_zone).reshape(s, s) + self.k_restraint
+        return np.linalg.solve(k, rc @ self.f_zone)
+
+    def coefficients(self, q: NDArray, r: NDArray) -> NDArray:
+        """Resultant coordinates ``c`` ``(d,)`` [N/m] (Eq 2): ``N = sum_j c_j Phi_j``."""
+        qc = np.transpose(q, (1, 2, 0)).ravel()
+        rc = np.transpose(r, (1, 2, 0)).ravel()
+        if not rc.any() or self.n_fields == 0:
+            return np.zeros(self.n_fields)  # no thermal load: exactly no prestress
+        s = self.size
+        k = (qc @ self.k_zone).reshape(s, s) + self.k_restraint
+        y = np.linalg.solve(k, rc @ self.f_zone)
+        return self.h_strain @ np.outer(qc, y).ravel() - self.h_thermal @ rc
+
+    def resultants(self, q: NDArray, r: NDArray) -> NDArray:
+        """In-plane forces ``(3, n_elements, nq)`` [N/m] of the reduced path (offline checks)."""
+        return np.tensordot(self.coefficients(q, r), self.n_basis, axes=1)
+
+
+@dataclass(frozen=True)
+class ReducedPrestress:
+    """The reduced membrane projected on one bending basis ``V`` ``(n_free, r)``.
+
+    Attributes
+    ----------
+    membrane : the :class:`ReducedMembrane`
+    kg : ``Kg_j = V^T K_G(Phi_j) V / omega_ref^2`` ``(d, r * r)`` [kappa units per N/m]
+    """
+
+    membrane: ReducedMembrane
+    kg: NDArray
+
+    @property
+    def size(self) -> int:
+        """``r``, bending basis size."""
+        return math.isqrt(self.kg.shape[1])
+
+    @property
+    def nbytes(self) -> int:
+        """Memory of the online tensors [bytes]."""
+        return int(self.kg.nbytes + self.membrane.nbytes)
+
+    def geometric(self, q: NDArray, r: NDArray) -> NDArray:
+        """``V^T K_G(N) V / omega_ref^2`` ``(r, r)`` in kappa units at zone values ``q``
+        ``(4, nx, 2)`` [Pa] and ``r`` ``(6, nx, 2)`` (Eq 2 and 14)."""
+        n = self.size
+        return (self.membrane.coefficients(q, r) @ self.kg).reshape(n, n)
+
+
+@dataclass(frozen=True)
+class ThermalStrainTable:
+    """Free principal thermal strains ``eps_i(T) = int_T0^T alpha_i dT`` [-] of a ply
+    table (piecewise-linear ``alpha``, extrapolated linearly), precomputed for the
+    online path; equal to :meth:`~flutter_monitor.materials.PlyMaterial.thermal_strain`.
+
+    ``temps`` ``(n,)`` [°C], ``alpha`` ``(2, n)`` [1/°C], ``cum`` ``(2, n)`` integrals at
+    the table points from the first one, ``ref`` ``(2,)`` the integral at ``T0``.
+    """
+
+    temps: NDArray
+    alpha: NDArray
+    cum: NDArray
+    ref: NDArray
+
+    @classmethod
+    def of(cls, model: PanelModel) -> ThermalStrainTable:
+        mat = model.material
+        tp = np.asarray(mat.temperatures_c, dtype=float)
+        zeros = (0.0,) * tp.size
+        fp = np.array([mat.alpha1_per_c or zeros, mat.alpha2_per_c or zeros], dtype=float)
+        seg = 0.5 * (fp[:, 1:] + fp[:, :-1]) * np.diff(tp)
+        cum = np.concatenate([np.zeros((2, 1)), np.cumsum(seg, axis=1)], axis=1)
+        table = cls(tp, fp, cum, np.zeros(2))
+        t0 = np.array(model.config.stress_free_temperature_c, dtype=float)
+        return cls(tp, fp, cum, table._primitive(t0))
+
+    def _primitive(self, t: NDArray) -> NDArray:
+        tp = self.temps
+        idx = np.clip(np.searchsorted(tp, t, side="right") - 1, 0, tp.size - 2)
+        f0 = self.alpha[:, idx]
+        slope = (self.alpha[:, idx + 1] - f0) / (tp[idx + 1] - tp[idx])
+        dx = t - tp[idx]
+        return self.cum[:, idx] + f0 * dx + 0.5 * slope * dx * dx
+
+    def __call__(self, t: NDArray) -> NDArray:
+        """Strains ``(2,) + t.shape`` at temperatures ``t`` [°C]."""
+        t = np.asarray(t, dtype=float)
+        ref = self.ref.reshape((2,) + (1,) * t.ndim)
+        return self._primitive(t) - ref
+
+
+def buckling_factor(k: NDArray, kg: NDArray) -> float:
+    """Load factor on the prestress at which the reduced panel buckles (``inf`` if none).
+
+    The largest ``nu`` of ``-K_G phi = nu K phi`` (``K`` ``(r, r)`` positive definite, both
+    in the same units), one generalised symmetric eigenvalue by ``scipy.linalg.eigh``;
+    ``mu = 1 / nu``, ``inf`` when ``nu <= NU_FLOOR``. Raises ``numpy.linalg.LinAlgError``
+    if ``K`` is not positive definite.
+    """
+    if not kg.any():
+        return math.inf
+    n = k.shape[0]
+    nu = float(
+        sla.eigh(-kg, k, eigvals_only=True, subset_by_index=[n - 1, n - 1], check_finite=False)[0]
+    )
+    return 1.0 / nu if nu > NU_FLOOR else math.inf
+
+
+# --------------------------------------------------------------------- offline
+def _weights(model: PanelModel) -> NDArray:
+    """Gauss weights of every point, ``(n_elements, nq)`` [m²]."""
+    return np.broadcast_to(model.element.weights, (model.mesh.n_elements, model.element.xi.size))
+
+
+def _column_onehot(model: PanelModel) -> NDArray:
+    """``(nx, n_elements)``: 1 where the element lies in the column."""
+    cols = model.mesh.element_ij[:, 0]
+    return (cols[None, :] == np.arange(model.mesh.nx)[:, None]).astype(float)
+
+
+def _strains(model: PanelModel, w: NDArray) -> NDArray:
+    """Generalised strains of membrane vectors ``w`` ``(n_m, s)`` at the Gauss points,
+    ``(6, n_elements, nq, s)``."""
+    full = np.zeros((model.mesh.n_dofs, w.shape[1]))
+    full[model.membrane_free_dofs] = w
+    ue = full[model.mesh.element_dofs]  # (e, 48, s)
+    return np.einsum("kaq,eas->keqs", model.element.strain_operator, ue, optimize=True)
+
+
+def _hat(model: PanelModel) -> NDArray:
+    return np.stack([1.0 - model.element.xi, model.element.xi])  # (2, nq)
+
+
+def _training_fields(env: Envelope, level: int) -> list[TemperatureField]:
+    """Uniform and steepest-gradient fields on a grid over ``env`` (denser with level)."""
+    lo, hi, g = env.t_min_c, env.t_max_c, env.gradient_max_c
+    n_u = 5 + 4 * level
+    out: list[TemperatureField] = [UniformField(float(t)) for t in np.linspace(lo, hi, n_u)]
+    if g > 0:
+        for c in np.linspace(lo, hi, n_u)[1:-1]:
+            half = 0.5 * min(g, 2.0 * min(c - lo, hi - c))
+            for s in (1.0, 0.5) if level else (1.0,):
+                out += [
+                    LinearField(c + s * half, c - s * half),
+                    LinearField(c - s * half, c + s * half),
+                ]
+    return out
+
+
+def _active_components(model: PanelModel, fields: list[TemperatureField]) -> NDArray:
+    """Resultant components ``k`` that are nonzero on some training field."""
+    peak = np.zeros(6)
+    for f in fields:
+        _, r = model.membrane_zone_values(f)
+        peak = np.maximum(peak, np.abs(r).max(axis=(1, 2)))
+    scale = np.array([1.0] * 3 + [model.config.plate.thickness_m] * 3)
+    return np.flatnonzero(peak > 1e-12 * (peak / scale).max() * scale)
+
+
+def _pod_columns(x: NDArray, tol: float) -> NDArray:
+    """Orthonormal ``U`` ``(n, d)`` (Euclidean) with every column of ``x`` (normalised)
+    reproduced within relative residual ``tol``: dominant left singular vectors."""
+    norms = np.linalg.norm(x, axis=0)
+    x = x[:, norms > 0] / norms[norms > 0]
+    u, sv, vt = np.linalg.svd(x, full_matrices=False)
+    keep = sv > 1e-15 * sv[0]
+    u, part = u[:, keep], (sv[keep, None] * vt[keep]) ** 2  # (d, k): energy per direction
+    # Residual of each snapshot after the first j directions: the sum of the later ones
+    # (no cancellation, unlike 1 - sum of the earlier ones).
+    tail = np.sqrt(np.cumsum(part[::-1], axis=0)[::-1])  # tail[j]: directions j, j+1, ...
+    ok = np.flatnonzero(tail.max(axis=1) <= tol)
+    d = int(ok[0]) if ok.size else u.shape[1]
+    d = max(d, 1)
+    return u[:, :d]
+
+
+def _membrane_snapshots(
+    model: PanelModel, fields: list[TemperatureField], k0: sp.csr_matrix, responses: bool
+) -> tuple[NDArray, list[tuple[NDArray, NDArray]]]:
+    """Full membrane solutions at ``fields`` and the unit-resultant responses at ``K_0``:
+    ``(n_m, k)``; and the zone values of each field."""
+    sols, zv = [], []
+    for f in fields:
+        q, r = model.membrane_zone_values(f)
+        if not r.any():
+            continue
+        sols.append(model.membrane_displacement(q, r))
+        zv.append((q, r))
+    if not responses:
+        return np.column_stack(sols), zv
+    active = _active_components(model, fields)
+    loads = model.membrane_load_pieces[:, :, :, active].reshape(k0.shape[0], -1)
+    d = 1.0 / np.sqrt(k0.diagonal())
+    lu = sp.linalg.splu((sp.diags(d) @ k0 @ sp.diags(d)).tocsc())
+    resp = d[:, None] * lu.solve(d[:, None] * loads)
+    return np.column_stack(sols + [resp]), zv
+
+
+def _resultant_fields(model: PanelModel, eps: NDArray, q: NDArray, r: NDArray | None) -> NDArray:
+    """Resultants ``(3, e, nq, s)`` of strains ``eps`` ``(6, e, nq, s)`` with zone stiffness
+    ``q`` (Eq 1), minus the thermal resultants ``r`` (broadcast over ``s``) if given."""
+    cols = model.mesh.element_ij[:, 0]
+    hat = _hat(model)
+    c = np.einsum("pkl,peh,hq->kleq", model.layup[:, :3, :], q[:, cols, :], hat, optimize=True)
+    n = np.einsum("kleq,leqs->keqs", c, eps, optimize=True)
+    if r is not None:
+        n = n - np.einsum("keh,hq->keq", r[:3][:, cols, :], hat)[..., None]
+    return n
+
+
+def _build(
+    model: PanelModel, fields: list[TemperatureField], tol: float, responses: bool = False
+) -> ReducedMembrane:
+    free, _, restraint = model._membrane
+    env_mid = 0.5 * (model.config.envelope.t_min_c + model.config.envelope.t_max_c)
+    q0, _ = model.membrane_zone_values(UniformField(env_mid))
+    k0, _ = model._membrane_operators(q0, np.zeros((6, model.mesh.nx, 2)))
+    x, zv = _membrane_snapshots(model, fields, k0, responses)
+    d = np.sqrt(k0.diagonal())
+    u = _pod_columns(d[:, None] * x, tol) / d[:, None]
+    w = m_orthonormalize(k0, u, drop=1e-14)
+    s = w.shape[1]
+    pieces = model.membrane_stiffness_pieces
+    k_zone = np.stack([(w.T @ (p @ w)) for p in pieces])
+    k_zone = 0.5 * (k_zone + np.swapaxes(k_zone, 1, 2))
+    k_restraint = w.T @ (restraint @ w)
+    f_zone = np.einsum("ms,mchk->chks", w, model.membrane_load_pieces).reshape(-1, s)
+    # Resultant snapshots: every solution at its field, and the responses at K_0.
+    eps = _strains(model, x)  # (6, e, q, k)
+    n_sol = len(zv)
+    snaps = [
+        _resultant_fields(model, eps[..., i : i + 1], q, r)[..., 0] for i, (q, r) in enumerate(zv)
+    ]
+    n_resp = _resultant_fields(model, eps[..., n_sol:], q0, None)
+    sw = np.sqrt(_weights(model))  # (e, q)
+    y = (
+        np.concatenate([np.stack(snaps, axis=-1), n_resp], axis=-1) * sw[None, :, :, None]
+    )  # (3, e, q, k)
+    phi_w = _pod_columns(y.reshape(-1, y.shape[-1]), tol)  # (3 e q, dn)
+    n_basis = (phi_w.reshape(3, *sw.shape, -1) / sw[None, :, :, None]).transpose(3, 0, 1, 2)
+    # H_Q[j, c, h, p, s] and H_R[j, c, h, k] (Eq 2).
+    onehot = _column_onehot(model)
+    hat = _hat(model)
+    wq = model.element.weights
+    epsw = _strains(model, w)  # (6, e, q, s)
+    cols = model.mesh.element_ij[:, 0]
+    order = np.argsort(cols, kind="stable")  # elements grouped by column
+    nx = model.mesh.nx
+    t_ps = np.einsum("pkl,leqs->pkeqs", model.layup[:, :3, :], epsw[:, order], optimize=True)
+    t_ps = t_ps.reshape(4, 3, nx, -1, wq.size, s)  # (p, k, c, e', q, s)
+    phi = (n_basis[:, :, order] * wq).reshape(n_basis.shape[0], 3, nx, -1, wq.size)
+    h_strain = np.einsum("jkcfq,hq,pkcfqs->jchps", phi, hat, t_ps, optimize=True)
+    h_r = np.einsum("jkeq,q,hq,ce->jchk", n_basis, wq, hat, onehot, optimize=True)
+    h_thermal = np.zeros(h_r.shape[:3] + (6,))
+    h_thermal[..., :3] = h_r
+    dn = n_basis.shape[0]
+    return ReducedMembrane(
+        w,
+        k_zone.reshape(len(pieces), s * s),
+        k_restraint,
+        f_zone,
+        n_basis,
+        h_strain.reshape(dn, -1),
+        h_thermal.reshape(dn, -1),
+        math.nan,
+        0,
+    )
+
+
+def _unloaded(model: PanelModel, fields: int) -> ReducedMembrane:
+    """The empty reduced membrane (``s = d = 0``) of a panel that never expands."""
+    n_m, nz = model.membrane_free_dofs.size, 2 * model.mesh.nx
+    shape = (0, 3, model.mesh.n_elements, model.element.xi.size)
+    return ReducedMembrane(
+        np.zeros((n_m, 0)),
+        np.zeros((nz * 4, 0)),
+        np.zeros((0, 0)),
+        np.zeros((nz * 6, 0)),
+        np.zeros(shape),
+        np.zeros((0, 0)),
+        np.zeros((0, nz * 6)),
+        0.0,
+        fields,
+    )
+
+
+def _norm(model: PanelModel, n: NDArray) -> float:
+    return float(np.sqrt(np.einsum("keq,q->", n * n, model.element.weights)))
+
+
+def validation_error(
+    model: PanelModel, membrane: ReducedMembrane, fields: list[TemperatureField]
+) -> tuple[float, str]:
+    """Worst relative resultant error of the reduced path against the full membrane solve
+    on ``fields`` (Gauss-weighted L2), and the field where it occurs."""
+    worst, where = 0.0, ""
+    for f in fields:
+        q, r = model.membrane_zone_values(f)
+        ref = model.membrane_forces(model.membrane_displacement(q, r), q, r)
+        scale = _norm(model, ref)
+        if scale == 0.0:
+            continue
+        e = _norm(model, membrane.resultants(q, r) - ref) / scale
+        if e > worst:
+            worst, where = e, repr(f)
+    return worst, where
+
+
+def build_membrane(model: PanelModel, envelope: Envelope | None = None) -> ReducedMembrane:
+    """Build and certify the reduced membrane over ``envelope`` (default: the panel's).
+
+    The POD tolerance and the training grid are tightened in turn
+    (:data:`POD_LADDER`) until the resultants match the full membrane solve within
+    :data:`MEMBRANE_RTOL` on the envelope's validation fields; raises
+    :class:`~flutter_monitor.reduced.CertificationError` if they never do.
+    """
+    if model.config.thermal.inplane_edges == "free":
+        raise ValueError("the membrane problem needs thermal.inplane_edges immovable or elastic")
+    env = model.config.envelope if envelope is None else envelope
+    checks = env.validation_fields(model.config.reduced.validation_fields, seed=1)
+    if not any(model.membrane_zone_values(f)[1].any() for f in _training_fields(env, 1)):
+        return _unloaded(model, len(checks))  # no expansion (e.g. no alpha table): no stress
+    worst, where = math.inf, ""
+    for level, tol in POD_LADDER:
+        mem = _build(model, _training_fields(env, level), tol)
+        worst, where = validation_error(model, mem, checks)
+        log.info(
+            "reduced membrane s=%d, resultant fields d=%d: resultant error %.3g",
+            mem.size,
+            mem.n_fields,
+            worst,
+        )
+        if worst <= MEMBRANE_RTOL:
+            return dataclasses.replace(mem, rtol=worst, fields=len(checks))
+    from .reduced import CertificationError  # noqa: PLC0415 (reduced imports this module)
+
+    raise CertificationError(
+        f"thermal.inplane_edges: {model.config.thermal.inplane_edges!r}: the reduced membrane "
+        f"reproduces the full membrane solve only within {worst:.3g} (target "
+        f"{MEMBRANE_RTOL:g}) at {where}; allowed: a narrower envelope (reduced.t_min_c, "
+        "t_max_c, gradient_max_c), or monitor.solver: full"
+    )
+
+
+def project_prestress(
+    model: PanelModel, membrane: ReducedMembrane, basis: NDArray
+) -> ReducedPrestress:
+    """``Kg_j = V^T K_G(Phi_j) V / omega_ref^2`` on the bending basis ``V`` ``(n_free, r)``
+    (offline): slopes of ``V`` at the Gauss points, one ``(2P x r)`` product per field."""
+    ve = model.element_values(basis)[:, 32:48, :]  # (e, 16, r)
+    sh = model.element.shape
+    dsh = np.stack([sh["x"], sh["y"]])  # (2, 16, q)
+    slopes = np.einsum("iaq,ear->ieqr", dsh, ve, optimize=True)  # (2, e, q, r)
+    r = basis.shape[1]
+    s2 = slopes.reshape(-1, r)
+    wq = model.element.weights
+    out = np.empty((membrane.n_fields, r, r))
+    for j, phi in enumerate(membrane.n_basis):
+        nx_, ny_, nxy = phi * wq  # (e, q) each
+        u = np.stack(
+            [
+                nx_[..., None] * slopes[0] + nxy[..., None] * slopes[1],
+                nxy[..., None] * slopes[0] + ny_[..., None] * slopes[1],
+            ]
+        )
+        out[j] = s2.T @ u.reshape(-1, r)
+    out = 0.5 * (out + np.swapaxes(out, 1, 2)) / model.omega_ref**2
+    return ReducedPrestress(membrane, out.reshape(membrane.n_fields, r * r))
