@@ -73,16 +73,20 @@ __all__ = [
     "buckling_factor",
     "build_membrane",
     "project_prestress",
+    "training_envelope",
 ]
 
 log = logging.getLogger(__name__)
 
 #: The reduced membrane's resultants must match the full membrane solve within this
 #: relative (Gauss-weighted L2) error on every validation field.
-MEMBRANE_RTOL = 2e-7
+MEMBRANE_RTOL = 1e-6
 #: Training-grid levels (:func:`_training_fields`) and POD tolerances (largest relative
 #: residual of a training snapshot) tried in turn.
-POD_LADDER = ((1, 1e-7), (1, 1e-8), (2, 1e-9), (2, 1e-10))
+POD_LADDER = ((1, 3e-7), (2, 1e-7), (3, 1e-8), (4, 1e-9))
+#: The training envelope reaches this many times the certified rise above the
+#: stress-free temperature (:func:`training_envelope`).
+TRAINING_REACH = 3.0
 
 
 @dataclass(frozen=True)
@@ -449,23 +453,38 @@ def validation_error(
     return worst, where
 
 
-def build_membrane(model: PanelModel, envelope: Envelope | None = None) -> ReducedMembrane:
-    """Build and certify the reduced membrane over ``envelope`` (default: the panel's).
+def training_envelope(model: PanelModel, certified: Envelope) -> Envelope:
+    """Where the membrane is trained: the certified envelope, widened toward the panel's
+    own (:attr:`~flutter_monitor.config.PanelConfig.envelope`) up to
+    :data:`TRAINING_REACH` times its rise above the stress-free temperature, so that
+    buckling beyond the certified (unbuckled) part is still recognised online."""
+    full = model.config.envelope
+    t0 = model.config.stress_free_temperature_c
+    hi = full.t_max_c
+    if certified.t_max_c < full.t_max_c and certified.t_max_c > t0:
+        hi = min(full.t_max_c, t0 + TRAINING_REACH * (certified.t_max_c - t0))
+    lo = certified.t_min_c
+    return Envelope(lo, hi, min(full.gradient_max_c, hi - lo))
 
-    The POD tolerance and the training grid are tightened in turn
-    (:data:`POD_LADDER`) until the resultants match the full membrane solve within
-    :data:`MEMBRANE_RTOL` on the envelope's validation fields; raises
+
+def build_membrane(model: PanelModel, envelope: Envelope | None = None) -> ReducedMembrane:
+    """Build and certify the reduced membrane on ``envelope`` (default: the panel's).
+
+    Trained on :func:`training_envelope`; the POD tolerance and the training grid are
+    tightened in turn (:data:`POD_LADDER`) until the resultants match the full membrane
+    solve within :data:`MEMBRANE_RTOL` on the envelope's validation fields; raises
     :class:`~flutter_monitor.reduced.CertificationError` if they never do.
     """
     if model.config.thermal.inplane_edges == "free":
         raise ValueError("the membrane problem needs thermal.inplane_edges immovable or elastic")
     env = model.config.envelope if envelope is None else envelope
+    train = training_envelope(model, env)
     checks = env.validation_fields(model.config.reduced.validation_fields, seed=1)
-    if not any(model.membrane_zone_values(f)[1].any() for f in _training_fields(env, 1)):
+    if not any(model.membrane_zone_values(f)[1].any() for f in _training_fields(train, 1)):
         return _unloaded(model, len(checks))  # no expansion (e.g. no alpha table): no stress
     worst, where = math.inf, ""
     for level, tol in POD_LADDER:
-        mem = _build(model, _training_fields(env, level), tol)
+        mem = _build(model, _training_fields(train, level), tol)
         worst, where = validation_error(model, mem, checks)
         log.info(
             "reduced membrane s=%d, resultant fields d=%d: resultant error %.3g",

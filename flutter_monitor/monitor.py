@@ -51,7 +51,7 @@ from .flutter import FlutterResult, damped_boundary, damped_eigenvalues
 from .laminate import reduced_stiffness
 from .margin import Q_MIN_PA, flight_margins
 from .materials import MaterialRangeError
-from .membrane import ThermalStrainTable, buckling_factor, build_membrane
+from .membrane import ThermalStrainTable, buckling_factor
 from .model import PanelModel
 from .modeshape import dominant_half_waves, sine_coefficients
 from .modeshape import half_waves as mode_half_waves
@@ -213,8 +213,7 @@ class FlutterMonitor:
         # its geometric stiffness on the bending basis (flutter_monitor.membrane).
         self._strains = ThermalStrainTable.of(self.model) if restrained else None
         if solver == "reduced":
-            membrane = build_membrane(self.model) if restrained else None
-            self.reduced, self.certificate = build_certified_model(self.model, membrane=membrane)
+            self.reduced, self.certificate = build_certified_model(self.model)
             if config.uncertainty.enabled:
                 self.robust_pieces = build_pieces(self.model, self.reduced)
         self._s = np.arange(self.model.mesh.nx + 1) / self.model.mesh.nx

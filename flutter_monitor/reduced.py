@@ -63,6 +63,7 @@ from .membrane import (
     ReducedMembrane,
     ReducedPrestress,
     buckling_factor,
+    build_membrane,
     project_prestress,
 )
 from .model import PanelModel
@@ -475,8 +476,9 @@ def build_certified_model(
     """Build the online reduced model and certify it on the envelope (module docstring).
 
     ``extra(field, basis)`` gives an optional extra reduced stiffness in kappa units on
-    ``basis``, as a caller adds it online. ``membrane`` (restrained in-plane edges) is the
-    reduced membrane of :func:`~flutter_monitor.membrane.build_membrane`: each candidate
+    ``basis``, as a caller adds it online. With restrained in-plane edges (and no
+    ``extra``) the reduced membrane of :func:`~flutter_monitor.membrane.build_membrane` is
+    built on the certified envelope, unless given as ``membrane``: each candidate
     basis then carries its projected prestress (:attr:`ReducedModel.prestress`), the
     online geometric stiffness enters the comparison, and the reduced buckling factor must
     match the full one (:func:`~flutter_monitor.analysis.thermal_buckling_factor`) within
@@ -487,6 +489,8 @@ def build_certified_model(
     """
     cfg = model.config.reduced
     env = _unbuckled_envelope(model, model.config.envelope)
+    if membrane is None and extra is None and model.config.thermal.inplane_edges != "free":
+        membrane = build_membrane(model, env)
     fields = env.validation_fields(cfg.validation_fields)
     refs = []
     for f in fields:

@@ -421,7 +421,11 @@ def test_online_engine_with_elastic_edges_and_a_warm_frame(default_panel):
         assert r.valid and ref.valid
         assert r.lambda_cr == pytest.approx(ref.lambda_cr, rel=1e-3)
         np.testing.assert_allclose(r.natural_frequencies_hz, ref.natural_frequencies_hz, rtol=1e-5)
-        assert r.thermal_buckling_factor == pytest.approx(ref.thermal_buckling_factor, rel=1e-9)
+        # The online buckling factor is the reduced one (flutter_monitor.membrane), held as
+        # its certificate holds it: relative 1e-4 up to mu = 100, on 1/mu beyond (a factor
+        # of hundreds on a weak, local compression).
+        nu_r, nu_f = 1 / r.thermal_buckling_factor, 1 / ref.thermal_buckling_factor
+        assert abs(nu_r - nu_f) <= 1e-4 * max(nu_r, nu_f, 1e-2)
     r = online.update(FlightCondition(3.0, 4e4, t_b + 3.0, t_b + 3.0))
     assert r.status is Status.ERROR and "thermally buckled" in r.reasons[0]
     assert math.isnan(r.margin)
