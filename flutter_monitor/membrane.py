@@ -13,10 +13,11 @@ resultants relative to the frame ``[N_T; M_T] - C [eps_frame; 0]`` [N/m, N].
 **Offline** (:func:`build_membrane`):
 
 1. *Membrane basis* ``W`` ``(n_m, s)``, ``K_0``-orthonormal (``K_0``: ``K_m`` at the
-   envelope's mid temperature): a proper orthogonal decomposition of full membrane
-   solutions at training fields over the envelope and of the responses ``K_0^-1 F[z,k]``
-   to a unit resultant in every zone (so any resultant distribution is exact at ``K_0``).
-   Reduced pieces ``W^T K_m[z,p] W``, ``W^T K_r W``, ``W^T F[z,k]``.
+   training envelope's mid temperature): a proper orthogonal decomposition of full
+   membrane solutions at uniform and gradient fields on a grid over the training
+   envelope (:func:`training_envelope`: the certified one, widened so that buckling past
+   it is still recognised). Reduced pieces ``W^T K_m[z,p] W``, ``W^T K_r W``,
+   ``W^T F[z,k]``.
 2. *Resultant basis* ``Phi_j`` (``d`` fields ``(3, n_elements, nq)``, orthonormal in the
    Gauss-weighted ``L2`` product ``<A, B> = sum_(k,e,g) w_g A_k B_k``): a POD of the
    in-plane resultant fields of those solutions. The resultants are linear in the
@@ -55,8 +56,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
-import scipy.sparse as sp
-import scipy.sparse.linalg  # noqa: F401  (sp.linalg.splu)
 from numpy.typing import NDArray
 
 from .analysis import NU_FLOOR, m_orthonormalize
@@ -294,16 +293,6 @@ def _training_fields(env: Envelope, level: int) -> list[TemperatureField]:
     return out
 
 
-def _active_components(model: PanelModel, fields: list[TemperatureField]) -> NDArray:
-    """Resultant components ``k`` that are nonzero on some training field."""
-    peak = np.zeros(6)
-    for f in fields:
-        _, r = model.membrane_zone_values(f)
-        peak = np.maximum(peak, np.abs(r).max(axis=(1, 2)))
-    scale = np.array([1.0] * 3 + [model.config.plate.thickness_m] * 3)
-    return np.flatnonzero(peak > 1e-12 * (peak / scale).max() * scale)
-
-
 def _pod_columns(x: NDArray, tol: float) -> NDArray:
     """Orthonormal ``U`` ``(n, d)`` (Euclidean) with every column of ``x`` (normalised)
     reproduced within relative residual ``tol``: dominant left singular vectors."""
@@ -322,10 +311,9 @@ def _pod_columns(x: NDArray, tol: float) -> NDArray:
 
 
 def _membrane_snapshots(
-    model: PanelModel, fields: list[TemperatureField], k0: sp.csr_matrix, responses: bool
+    model: PanelModel, fields: list[TemperatureField]
 ) -> tuple[NDArray, list[tuple[NDArray, NDArray]]]:
-    """Full membrane solutions at ``fields`` and the unit-resultant responses at ``K_0``:
-    ``(n_m, k)``; and the zone values of each field."""
+    """Full membrane solutions ``(n_m, k)`` at the loaded ``fields`` and their zone values."""
     sols, zv = [], []
     for f in fields:
         q, r = model.membrane_zone_values(f)
@@ -333,14 +321,7 @@ def _membrane_snapshots(
             continue
         sols.append(model.membrane_displacement(q, r))
         zv.append((q, r))
-    if not responses:
-        return np.column_stack(sols), zv
-    active = _active_components(model, fields)
-    loads = model.membrane_load_pieces[:, :, :, active].reshape(k0.shape[0], -1)
-    d = 1.0 / np.sqrt(k0.diagonal())
-    lu = sp.linalg.splu((sp.diags(d) @ k0 @ sp.diags(d)).tocsc())
-    resp = d[:, None] * lu.solve(d[:, None] * loads)
-    return np.column_stack(sols + [resp]), zv
+    return np.column_stack(sols), zv
 
 
 def _resultant_fields(model: PanelModel, eps: NDArray, q: NDArray, r: NDArray | None) -> NDArray:
@@ -356,13 +337,14 @@ def _resultant_fields(model: PanelModel, eps: NDArray, q: NDArray, r: NDArray | 
 
 
 def _build(
-    model: PanelModel, fields: list[TemperatureField], tol: float, responses: bool = False
+    model: PanelModel, fields: list[TemperatureField], tol: float, t_mid: float
 ) -> ReducedMembrane:
-    free, _, restraint = model._membrane
-    env_mid = 0.5 * (model.config.envelope.t_min_c + model.config.envelope.t_max_c)
-    q0, _ = model.membrane_zone_values(UniformField(env_mid))
+    """The reduced membrane of the snapshots at ``fields`` (POD tolerance ``tol``), its
+    basis ``K_0``-orthonormal at the uniform temperature ``t_mid`` [°C]."""
+    _, _, restraint = model._membrane
+    q0, _ = model.membrane_zone_values(UniformField(t_mid))
     k0, _ = model._membrane_operators(q0, np.zeros((6, model.mesh.nx, 2)))
-    x, zv = _membrane_snapshots(model, fields, k0, responses)
+    x, zv = _membrane_snapshots(model, fields)
     d = np.sqrt(k0.diagonal())
     u = _pod_columns(d[:, None] * x, tol) / d[:, None]
     w = m_orthonormalize(k0, u, drop=1e-14)
@@ -372,17 +354,13 @@ def _build(
     k_zone = 0.5 * (k_zone + np.swapaxes(k_zone, 1, 2))
     k_restraint = w.T @ (restraint @ w)
     f_zone = np.einsum("ms,mchk->chks", w, model.membrane_load_pieces).reshape(-1, s)
-    # Resultant snapshots: every solution at its field, and the responses at K_0.
+    # Resultant snapshots: every solution at its field.
     eps = _strains(model, x)  # (6, e, q, k)
-    n_sol = len(zv)
     snaps = [
         _resultant_fields(model, eps[..., i : i + 1], q, r)[..., 0] for i, (q, r) in enumerate(zv)
     ]
-    n_resp = _resultant_fields(model, eps[..., n_sol:], q0, None)
     sw = np.sqrt(_weights(model))  # (e, q)
-    y = (
-        np.concatenate([np.stack(snaps, axis=-1), n_resp], axis=-1) * sw[None, :, :, None]
-    )  # (3, e, q, k)
+    y = np.stack(snaps, axis=-1) * sw[None, :, :, None]  # (3, e, q, k)
     phi_w = _pod_columns(y.reshape(-1, y.shape[-1]), tol)  # (3 e q, dn)
     n_basis = (phi_w.reshape(3, *sw.shape, -1) / sw[None, :, :, None]).transpose(3, 0, 1, 2)
     # H_Q[j, c, h, p, s] and H_R[j, c, h, k] (Eq 2).
@@ -479,12 +457,13 @@ def build_membrane(model: PanelModel, envelope: Envelope | None = None) -> Reduc
         raise ValueError("the membrane problem needs thermal.inplane_edges immovable or elastic")
     env = model.config.envelope if envelope is None else envelope
     train = training_envelope(model, env)
+    t_mid = 0.5 * (train.t_min_c + train.t_max_c)
     checks = env.validation_fields(model.config.reduced.validation_fields, seed=1)
     if not any(model.membrane_zone_values(f)[1].any() for f in _training_fields(train, 1)):
         return _unloaded(model, len(checks))  # no expansion (e.g. no alpha table): no stress
     worst, where = math.inf, ""
     for level, tol in POD_LADDER:
-        mem = _build(model, _training_fields(train, level), tol)
+        mem = _build(model, _training_fields(train, level), tol, t_mid)
         worst, where = validation_error(model, mem, checks)
         log.info(
             "reduced membrane s=%d, resultant fields d=%d: resultant error %.3g",

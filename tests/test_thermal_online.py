@@ -44,7 +44,7 @@ LAMBDA_RTOL, MU_RTOL, FREQ_RTOL = 1e-3, 1e-4, 1e-5
 #: Random panels (seeds of tests/random_panels.py) with a uniform buckling rise of at
 #: least 5 °C under immovable edges and MAP_ALPHA (checked by the test itself); at least
 #: MIN_RANDOM_PANELS of them certify.
-RANDOM_SEEDS = tuple(range(18)) + (21, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34)
+RANDOM_SEEDS = tuple(range(18)) + (21, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 36, 37, 38)
 MIN_RANDOM_PANELS = 20
 RANDOM_MAX_SIZE = 120
 MIN_BUCKLING_RISE_C = 5.0

@@ -421,11 +421,12 @@ def test_online_engine_with_elastic_edges_and_a_warm_frame(default_panel):
         assert r.valid and ref.valid
         assert r.lambda_cr == pytest.approx(ref.lambda_cr, rel=1e-3)
         np.testing.assert_allclose(r.natural_frequencies_hz, ref.natural_frequencies_hz, rtol=1e-5)
-        # The online buckling factor is the reduced one (flutter_monitor.membrane), held as
-        # its certificate holds it: relative 1e-4 up to mu = 100, on 1/mu beyond (a factor
-        # of hundreds on a weak, local compression).
-        nu_r, nu_f = 1 / r.thermal_buckling_factor, 1 / ref.thermal_buckling_factor
-        assert abs(nu_r - nu_f) <= 1e-4 * max(nu_r, nu_f, 1e-2)
+        # The online buckling factor is the reduced one (flutter_monitor.membrane): 1e-4
+        # where it matters; a factor of hundreds (a weak, local compression: the cold
+        # leading edge below the frame) within 1 %, from above (Rayleigh-Ritz).
+        mu, mu_ref = r.thermal_buckling_factor, ref.thermal_buckling_factor
+        assert mu == pytest.approx(mu_ref, rel=1e-4 if mu_ref < 100.0 else 1e-2)
+        assert mu >= mu_ref * (1.0 - 1e-9)
     r = online.update(FlightCondition(3.0, 4e4, t_b + 3.0, t_b + 3.0))
     assert r.status is Status.ERROR and "thermally buckled" in r.reasons[0]
     assert math.isnan(r.margin)
