@@ -370,7 +370,8 @@ class ReducedConfig:
     :data:`LAMBDA_RTOL` and the robust result says so. An explicit value is used as given;
     looser than :data:`ROBUST_LAMBDA_RTOL` with an ``uncertainty`` section, the robust
     result carries a note that its sensitivities are only as accurate as the
-    certification.
+    certification. ``buckling_rtol``: the same for the thermal buckling factor
+    with restrained in-plane edges (:mod:`flutter_monitor.core.membrane`).
     """
 
     t_min_c: float | None = None
@@ -382,6 +383,7 @@ class ReducedConfig:
     lambda_rtol: float | None = None
     frequency_rtol: float = 1e-5
     validation_fields: int = 7
+    buckling_rtol: float = 1e-4
 
     def __post_init__(self) -> None:
         for n in ("t_min_c", "t_max_c"):
@@ -414,7 +416,11 @@ class ReducedConfig:
                 f"reduced.flutter_modes: {self.flutter_modes!r} must be 0 (automatic) or >= 2"
             )
         object.__setattr__(self, "lambda_rtol", _automatic("reduced.lambda_rtol", self.lambda_rtol))
-        for n, rlo, rhi in (("lambda_rtol", 1e-8, 0.1), ("frequency_rtol", 1e-10, 0.1)):
+        for n, rlo, rhi in (
+            ("lambda_rtol", 1e-8, 0.1),
+            ("frequency_rtol", 1e-10, 0.1),
+            ("buckling_rtol", 1e-8, 0.1),
+        ):
             v = getattr(self, n)
             if v is None:
                 continue  # automatic lambda_rtol
