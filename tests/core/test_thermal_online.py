@@ -38,7 +38,7 @@ from flutter_monitor.core.membrane import (
 from flutter_monitor.core.model import PanelModel
 from flutter_monitor.core.reduced import CertificationError, build_reduced_model
 from flutter_monitor.core.thermal import ColumnField, LinearField, UniformField
-from flutter_monitor.validation.reproduce import MAP_ALPHA, map_panel
+from flutter_monitor.validation.study import MAP_ALPHA, map_panel
 
 LAMBDA_RTOL, MU_RTOL, FREQ_RTOL = 1e-3, 1e-4, 1e-5
 #: Random panels (seeds of tests/random_panels.py) with a uniform buckling rise of at
