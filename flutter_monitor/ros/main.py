@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import gc
+import signal
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -18,6 +19,11 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
+from rclpy.signals import (
+    get_current_signal_handlers_options,
+    install_signal_handlers,
+    uninstall_signal_handlers,
+)
 
 from ..core.config import ConfigError, load_config
 from ..entry import startup_phase
@@ -205,6 +211,7 @@ def run_nodes(prog: str, ros: list[str], make_nodes: Callable[[], list[Node]]) -
         executor = SingleThreadedExecutor()
         for node in nodes:
             executor.add_node(node)
+        _stop_spin_without_keyboard_interrupt()
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -227,6 +234,26 @@ def run_nodes(prog: str, ros: list[str], make_nodes: Callable[[], list[Node]]) -
             if rclpy.ok():
                 raise
     return code
+
+
+def _stop_spin_without_keyboard_interrupt() -> None:
+    """While the executor spins, let rclpy alone handle SIGINT.
+
+    rclpy's signal handler shuts the context down, which ends ``spin`` with
+    :class:`ExternalShutdownException`, and then chains to Python's handler, whose
+    :class:`KeyboardInterrupt` adds nothing. Worse, when that exception lands inside a
+    finalizer (an rclpy ``Future.__del__`` run by the collector), Python prints it as an
+    ignored exception with a traceback. So, from here on, Python's SIGINT handler does
+    nothing; during start-up (imports, precompute) the default one still interrupts.
+    """
+    options = get_current_signal_handlers_options()
+    uninstall_signal_handlers()
+    signal.signal(signal.SIGINT, _ignore_signal)
+    install_signal_handlers(options)
+
+
+def _ignore_signal(signum: int, frame: object) -> None:
+    """Python-level SIGINT handler during spin: the stop is rclpy's (see above)."""
 
 
 def one_line(exc: BaseException | str) -> str:
