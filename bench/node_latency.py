@@ -37,9 +37,10 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import Float64
 
+from flutter_monitor.core.input_names import INPUTS
+
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config" / "flutter_monitor.yaml"
-INPUTS = ("mach", "leading_edge_temperature", "trailing_edge_temperature", "dynamic_pressure")
 MACH, T_LE, T_TE = 5.0, 180.0, 110.0
 Q0, DQ = 1.0e6, 1.0
 

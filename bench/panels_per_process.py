@@ -35,9 +35,10 @@ import time
 from pathlib import Path
 from typing import Any
 
+from flutter_monitor.core.input_names import INPUTS
+
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config" / "flutter_monitor.yaml"
-INPUTS = ("mach", "leading_edge_temperature", "trailing_edge_temperature", "dynamic_pressure")
 MACH, Q0, T_LE, T_TE = 3.0, 40e3, 150.0, 60.0
 
 

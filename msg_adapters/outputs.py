@@ -15,6 +15,8 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 
+from flutter_monitor.core.input_names import INPUT_NAMES
+
 from .inputs import AdapterError
 
 __all__ = [
@@ -102,10 +104,7 @@ def report_values(report: Any) -> dict[str, Any]:
     waves = report.coalescing_half_waves
     cert = report.certificate
     out = {
-        "mach": c.mach,
-        "dynamic_pressure_pa": c.dynamic_pressure_pa,
-        "leading_edge_temperature_c": c.t_leading_c,
-        "trailing_edge_temperature_c": c.t_trailing_c,
+        **{i.diagnostic_key: getattr(c, i.field) for i in INPUT_NAMES},
         "status": report.status.value,
         "lambda": report.lambda_now,
         "lambda_cr": report.lambda_cr,

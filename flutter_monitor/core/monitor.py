@@ -50,6 +50,7 @@ from .analysis import (
 )
 from .config import MonitorConfig, PanelConfig, load_config
 from .flutter import FlutterResult, damped_boundary, damped_eigenvalues
+from .input_names import INPUT_NAMES
 from .laminate import reduced_stiffness
 from .margin import Q_MIN_PA, flight_margins
 from .materials import MaterialRangeError
@@ -174,13 +175,8 @@ class MonitorReport:
 def _check_condition(c: FlightCondition) -> list[str]:
     """Reasons why ``c`` cannot be evaluated (empty when usable)."""
     bad: list[str] = []
-    vals = {
-        "mach": c.mach,
-        "dynamic_pressure_pa": c.dynamic_pressure_pa,
-        "t_leading_c": c.t_leading_c,
-        "t_trailing_c": c.t_trailing_c,
-    }
-    for name, v in vals.items():
+    for name in (i.field for i in INPUT_NAMES):
+        v = getattr(c, name)
         if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
             bad.append(f"{name} {v!r} is not a number")
         elif not math.isfinite(float(v)):
@@ -196,8 +192,8 @@ def _check_condition(c: FlightCondition) -> list[str]:
     elif c.dynamic_pressure_pa > Q_MAX_PA:
         bad.append(f"dynamic_pressure_pa {c.dynamic_pressure_pa:.6g} exceeds {Q_MAX_PA:.3g} Pa")
     for name in ("t_leading_c", "t_trailing_c"):
-        if vals[name] < -273.15:
-            bad.append(f"{name} {vals[name]:.6g} °C is below absolute zero")
+        if getattr(c, name) < -273.15:
+            bad.append(f"{name} {getattr(c, name):.6g} °C is below absolute zero")
     return bad
 
 

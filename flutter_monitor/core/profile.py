@@ -43,18 +43,14 @@ import numpy as np
 import yaml
 
 from .config import load_yaml
+from .input_names import INPUT_NAMES
 from .monitor import FlightCondition
 from .trajectory import Trajectory
 
 __all__ = ["FlightProfile", "ProfileError", "load_profile"]
 
-_KEYS = (
-    "t_s",
-    "mach",
-    "dynamic_pressure_pa",
-    "leading_edge_temperature_c",
-    "trailing_edge_temperature_c",
-)
+#: Keys of a waypoint: the time and each input under its ``/diagnostics`` key (with its unit).
+_KEYS = ("t_s", *(i.diagnostic_key for i in INPUT_NAMES))
 
 
 class ProfileError(ValueError):
@@ -170,10 +166,7 @@ def profile_from_mapping(doc: Any) -> FlightProfile:
         raise ProfileError(f"flight_profile.points[].t_s: {t.tolist()} must increase strictly")
     return FlightProfile(
         t_s=t,
-        mach=np.asarray(cols["mach"]),
-        dynamic_pressure_pa=np.asarray(cols["dynamic_pressure_pa"]),
-        t_leading_c=np.asarray(cols["leading_edge_temperature_c"]),
-        t_trailing_c=np.asarray(cols["trailing_edge_temperature_c"]),
+        **{i.field: np.asarray(cols[i.diagnostic_key]) for i in INPUT_NAMES},
         rate_hz=rate,
     )
 

@@ -19,16 +19,14 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64, Float64MultiArray
 
+from ..core.input_names import INPUT_NAMES
 from .bag import open_writer
 
 __all__ = ["RUN_TOPICS", "BagRecorder"]
 
 #: What ``run --record`` records: the demo's inputs and the node's outputs.
 RUN_TOPICS: dict[str, type] = {
-    "/mach": Float64,
-    "/dynamic_pressure": Float64,
-    "/leading_edge_temperature": Float64,
-    "/trailing_edge_temperature": Float64,
+    **{f"/{i.name}": Float64 for i in INPUT_NAMES},
     "/flutter/margin": Float64,
     "/flutter/critical_dynamic_pressure": Float64,
     "/flutter/frequencies": Float64MultiArray,

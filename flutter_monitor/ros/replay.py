@@ -29,6 +29,7 @@ from std_msgs.msg import Float64, Float64MultiArray
 from msg_adapters import level_of_status
 
 from ..core.config import ConfigError, load_config
+from ..core.input_names import INPUT_NAMES
 from ..core.monitor import FlightCondition
 from ..core.profile import FlightProfile, ProfileError, load_profile
 from .node import OUTPUT_QOS, FlutterMonitorNode, limit_blas_threads, one_line
@@ -68,15 +69,7 @@ class Replayer(Node):
         self.level = "STALE"
         self.rows: list[Row] = []
         self.finished_at: float | None = None
-        self._pubs = {
-            name: self.create_publisher(Float64, name, 10)
-            for name in (
-                "mach",
-                "dynamic_pressure",
-                "leading_edge_temperature",
-                "trailing_edge_temperature",
-            )
-        }
+        self._pubs = {i.name: self.create_publisher(Float64, i.name, 10) for i in INPUT_NAMES}
         self.create_subscription(Float64, "flutter/margin", self._on_margin, OUTPUT_QOS)
         self.create_subscription(
             Float64, "flutter/critical_dynamic_pressure", self._on_qcr, OUTPUT_QOS
@@ -110,10 +103,8 @@ class Replayer(Node):
         t, c = self._samples[self._k]
         self._k += 1
         self._recent.append((t, c))
-        self._pubs["mach"].publish(Float64(data=c.mach))
-        self._pubs["leading_edge_temperature"].publish(Float64(data=c.t_leading_c))
-        self._pubs["trailing_edge_temperature"].publish(Float64(data=c.t_trailing_c))
-        self._pubs["dynamic_pressure"].publish(Float64(data=c.dynamic_pressure_pa))
+        for i in INPUT_NAMES:
+            self._pubs[i.name].publish(Float64(data=getattr(c, i.field)))
 
     def _on_margin(self, m: Float64) -> None:
         self._margin = m.data
@@ -176,10 +167,7 @@ def write_csv(rows: list[Row], path: Path) -> None:
         w.writerow(
             [
                 "t_s",
-                "mach",
-                "dynamic_pressure_pa",
-                "leading_edge_temperature_c",
-                "trailing_edge_temperature_c",
+                *(i.diagnostic_key for i in INPUT_NAMES),
                 "margin",
                 "critical_dynamic_pressure_pa",
                 *[f"f{i + 1}_hz" for i in range(n)],
@@ -192,10 +180,7 @@ def write_csv(rows: list[Row], path: Path) -> None:
             w.writerow(
                 [
                     f"{r.t_s:.4f}",
-                    repr(c.mach),
-                    repr(c.dynamic_pressure_pa),
-                    repr(c.t_leading_c),
-                    repr(c.t_trailing_c),
+                    *(repr(getattr(c, i.field)) for i in INPUT_NAMES),
                     repr(r.margin),
                     repr(r.critical_dynamic_pressure_pa),
                     *[repr(x) for x in r.frequencies_hz],
