@@ -175,10 +175,8 @@ def thermal(n_updates: int, n_full: int) -> dict:
     for c in conds:
         t = time.perf_counter()
         tp = c.t_leading_c + (c.t_trailing_c - c.t_leading_c) * s
-        qs = reduced_stiffness(model.material.properties(tp))
-        zq = np.stack([qs[:, :-1], qs[:, 1:]], axis=-1)
-        eps = strains(tp)
-        rz = model.thermal_resultants(zq, np.stack([eps[:, :-1], eps[:, 1:]], axis=-1))
+        zq = _station_zones(reduced_stiffness(model.material.properties(tp)))
+        rz = model.thermal_resultants(zq, _station_zones(strains(tp)))
         kg = red.prestress.geometric(zq, rz)
         buckling_factor(red.stiffness(zq), kg)
         t_pre.append(time.perf_counter() - t)

@@ -25,6 +25,7 @@ from .model import PanelModel
 from .thermal import TemperatureField, UniformField
 
 __all__ = [
+    "NU_FLOOR",
     "FlutterAnalysis",
     "SingularPanelError",
     "aero_damping_factor",

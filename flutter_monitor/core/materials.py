@@ -19,33 +19,50 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["MaterialRangeError", "PlyMaterial", "PlyProperties"]
+__all__ = [
+    "MaterialRangeError",
+    "PlyMaterial",
+    "PlyProperties",
+    "table_integrals",
+    "table_primitive",
+]
 
 
 class MaterialRangeError(ValueError):
     """The material table gives a physically impossible ply at some temperature."""
 
 
-def _integral_extrap(x: NDArray, xp: NDArray, fp: NDArray, x_ref: float) -> NDArray:
-    """Integral from ``x_ref`` to ``x`` of the piecewise-linear, linearly extrapolated ``fp``.
+def table_integrals(xp: NDArray, fp: NDArray) -> NDArray:
+    """Integrals of the piecewise-linear ``fp`` ``(..., n)`` from ``xp[0]`` to each ``xp``.
 
-    Exact for the piecewise-linear function; used for thermal strain from a
-    tabulated expansion coefficient.
+    ``xp`` ``(n,)`` increasing; returns ``(..., n)`` (the first column zero). With
+    :func:`table_primitive`, the one rule for thermal strain from a tabulated expansion
+    coefficient (offline here, online in
+    :class:`~flutter_monitor.core.membrane.ThermalStrainTable`).
     """
+    seg = 0.5 * (fp[..., 1:] + fp[..., :-1]) * np.diff(xp)
+    zero = np.zeros(fp.shape[:-1] + (1,))
+    return np.concatenate([zero, np.cumsum(seg, axis=-1)], axis=-1)
 
-    def primitive(t: NDArray) -> NDArray:
-        t = np.asarray(t, dtype=float)
-        # Cumulative integral at the table points.
-        seg = 0.5 * (fp[1:] + fp[:-1]) * np.diff(xp)
-        cum = np.concatenate([[0.0], np.cumsum(seg)])
-        idx = np.clip(np.searchsorted(xp, t, side="right") - 1, 0, xp.size - 2)
-        x0 = xp[idx]
-        f0 = fp[idx]
-        slope = (fp[idx + 1] - fp[idx]) / (xp[idx + 1] - xp[idx])
-        dx = t - x0
-        return cum[idx] + f0 * dx + 0.5 * slope * dx * dx
 
-    return primitive(x) - primitive(np.asarray(x_ref, dtype=float))
+def table_primitive(t: ArrayLike, xp: NDArray, fp: NDArray, cum: NDArray) -> NDArray:
+    """Integral from ``xp[0]`` to ``t`` of ``fp`` ``(..., n)``, linearly extrapolated.
+
+    Exact for the piecewise-linear function; ``cum`` from :func:`table_integrals`.
+    Returns ``(...,) + shape(t)``.
+    """
+    t = np.asarray(t, dtype=float)
+    idx = np.clip(np.searchsorted(xp, t, side="right") - 1, 0, xp.size - 2)
+    f0 = fp[..., idx]
+    slope = (fp[..., idx + 1] - f0) / (xp[idx + 1] - xp[idx])
+    dx = t - xp[idx]
+    return cum[..., idx] + f0 * dx + 0.5 * slope * dx * dx
+
+
+def _integral_extrap(x: NDArray, xp: NDArray, fp: NDArray, x_ref: float) -> NDArray:
+    """Integral from ``x_ref`` to ``x`` of the piecewise-linear, linearly extrapolated ``fp``."""
+    cum = table_integrals(xp, fp)
+    return table_primitive(x, xp, fp, cum) - table_primitive(x_ref, xp, fp, cum)
 
 
 def _as_table(name: str, values: ArrayLike, n: int) -> tuple[float, ...]:

@@ -34,16 +34,19 @@ resultants relative to the frame ``[N_T; M_T] - C [eps_frame; 0]`` [N/m, N].
        c = H_Q (Q (x) y) - H_R R                                                  (2)
 
 3. Per bending basis ``V`` (:func:`project_prestress`): ``Kg_j = V^T K_G(Phi_j) V /
-   omega_ref^2`` ``(d, r, r)`` in kappa units (Eq 14).
+   omega_ref^2`` ``(d, r, r)`` in kappa units per N (the geometric stiffness of paper
+   Eq 14).
+
+(Equations (1) and (2) are this module's; "Eq" alone cites the paper.)
 
 **Online** (:meth:`ReducedPrestress.geometric`), per update: one ``s x s`` solve of the
-reduced membrane system, Eq 2, and ``V^T K_G V / omega_ref^2 = sum_j c_j Kg_j``; the
+reduced membrane system, equation (2), and ``V^T K_G V / omega_ref^2 = sum_j c_j Kg_j``; the
 buckling factor (:func:`buckling_factor`) is the largest ``nu`` of the ``r x r``
 generalised symmetric problem ``-K_G phi = nu K phi``, ``mu = 1 / nu``.
 
-The exact affine alternative to Eq 2 (``K_G`` pieces per zone, component and membrane
-basis vector) would need ``nz * 4 * s * r^2`` doubles (hundreds of MB for the default
-panel); the resultant basis factors it through ``d`` fields. Its accuracy is certified
+The exact affine alternative to equation (2) (``K_G`` pieces per zone, component and
+membrane basis vector) would need ``nz * 4 * s * r^2`` doubles (hundreds of MB for the
+default panel); the resultant basis factors it through ``d`` fields. Its accuracy is certified
 (:func:`build_membrane`: resultants against the full membrane solve on validation fields;
 :func:`~flutter_monitor.core.reduced.build_certified_model`: the buckling factor, ``lambda_cr``
 and the frequencies against the full path).
@@ -63,12 +66,12 @@ from numpy.typing import NDArray
 
 from .analysis import NU_FLOOR, m_orthonormalize
 from .envelope import Envelope
+from .materials import table_integrals, table_primitive
 from .model import PanelModel
 from .thermal import LinearField, TemperatureField, UniformField
 
 __all__ = [
     "MEMBRANE_RTOL",
-    "NU_FLOOR",
     "ReducedMembrane",
     "ReducedPrestress",
     "ThermalStrainTable",
@@ -76,6 +79,7 @@ __all__ = [
     "build_membrane",
     "project_prestress",
     "training_envelope",
+    "validation_error",
 ]
 
 log = logging.getLogger(__name__)
@@ -97,15 +101,18 @@ class ReducedMembrane:
 
     Attributes
     ----------
-    basis : ``W`` ``(n_membrane, s)`` [-], ``K_0``-orthonormal
-    k_zone : ``W^T K_m[z, p] W`` ``(nz * 4, s * s)`` [m] (N/m per Pa), order
+    basis : ``W`` ``(n_membrane, s)``, ``K_0``-orthonormal (``W^T K_0 W = I``, so ``W``
+        carries the unit ``(N/m)^-1/2`` and the reduced state ``y`` the unit ``N^1/2``)
+    k_zone : ``W^T K_m[z, p] W`` ``(nz * 4, s * s)`` [1/Pa] (per Pa of ``Q_p(z)``), order
         ``(column, half, component)``
-    k_restraint : ``W^T K_r W`` ``(s, s)`` [N/m]
-    f_zone : ``W^T F[z, k]`` ``(nz * 6, s)`` [m], order ``(column, half, k)``
+    k_restraint : ``W^T K_r W`` ``(s, s)`` [-]
+    f_zone : ``W^T F[z, k]`` ``(nz * 6, s)``, the reduced load per unit ``R_k(z)``, order
+        ``(column, half, k)``
     n_basis : resultant fields ``Phi_j`` ``(d, 3, n_elements, nq)`` [1/m], orthonormal in
-        ``<A, B> = sum w_g A B``
-    h_strain : ``H_Q`` ``(d, nz * 4 * s)`` [m] (Eq 2): coordinates per ``Q_p(z) y_s``
-    h_thermal : ``H_R`` ``(d, nz * 6)`` [m]: coordinates per unit ``R_k(z)``
+        ``<A, B> = sum w_g A B`` (Gauss weights ``w_g`` [m^2])
+    h_strain : ``H_Q`` ``(d, nz * 4 * s)`` (equation (2)): coordinates [N] per
+        ``Q_p(z) y_s``
+    h_thermal : ``H_R`` ``(d, nz * 6)``: coordinates [N] per unit ``R_k(z)``
     rtol : achieved worst relative resultant error on the validation fields [-]
     fields : number of validation fields
     """
@@ -141,20 +148,13 @@ class ReducedMembrane:
             + self.h_thermal.nbytes
         )
 
-    def state(self, q: NDArray, r: NDArray) -> NDArray:
-        """Solve the reduced membrane for its state ``y`` ``(s,)``.
-
-        ``(sum Q W^T K_m W + W^T K_r W) y = sum R W^T F`` for zone values ``q``
-        ``(4, nx, 2)`` [Pa] and ``r`` ``(6, nx, 2)``.
-        """
-        s = self.size
-        qc = np.transpose(q, (1, 2, 0)).ravel()
-        rc = np.transpose(r, (1, 2, 0)).ravel()
-        k = (qc @ self.k_zone).reshape(s, s) + self.k_restraint
-        return np.linalg.solve(k, rc @ self.f_zone)
-
     def coefficients(self, q: NDArray, r: NDArray) -> NDArray:
-        """Resultant coordinates ``c`` ``(d,)`` [N/m] (Eq 2): ``N = sum_j c_j Phi_j``."""
+        """Resultant coordinates ``c = <Phi, N>`` ``(d,)`` [N] (equation (2)).
+
+        The reduced membrane state ``y`` solves ``(sum Q W^T K_m W + W^T K_r W) y = sum R
+        W^T F`` for zone values ``q`` ``(4, nx, 2)`` [Pa] and ``r`` ``(6, nx, 2)`` (N/m,
+        N); then ``N = sum_j c_j Phi_j``.
+        """
         qc = np.transpose(q, (1, 2, 0)).ravel()
         rc = np.transpose(r, (1, 2, 0)).ravel()
         if not rc.any() or self.n_fields == 0:
@@ -176,7 +176,7 @@ class ReducedPrestress:
     Attributes
     ----------
     membrane : the :class:`ReducedMembrane`
-    kg : ``Kg_j = V^T K_G(Phi_j) V / omega_ref^2`` ``(d, r * r)`` [kappa units per N/m]
+    kg : ``Kg_j = V^T K_G(Phi_j) V / omega_ref^2`` ``(d, r * r)`` [kappa units per N]
     """
 
     membrane: ReducedMembrane
@@ -193,7 +193,9 @@ class ReducedPrestress:
         return int(self.kg.nbytes + self.membrane.nbytes)
 
     def geometric(self, q: NDArray, r: NDArray) -> NDArray:
-        """Return ``V^T K_G(N) V / omega_ref^2`` ``(r, r)`` in kappa units (Eq 2 and 14).
+        """Return ``V^T K_G(N) V / omega_ref^2`` ``(r, r)`` in kappa units.
+
+        ``N`` from equation (2) above, ``K_G`` the geometric stiffness of paper Eq 14.
 
         At zone values ``q`` ``(4, nx, 2)`` [Pa] and ``r`` ``(6, nx, 2)``.
         """
@@ -224,19 +226,12 @@ class ThermalStrainTable:
         tp = np.asarray(mat.temperatures_c, dtype=float)
         zeros = (0.0,) * tp.size
         fp = np.array([mat.alpha1_per_c or zeros, mat.alpha2_per_c or zeros], dtype=float)
-        seg = 0.5 * (fp[:, 1:] + fp[:, :-1]) * np.diff(tp)
-        cum = np.concatenate([np.zeros((2, 1)), np.cumsum(seg, axis=1)], axis=1)
-        table = cls(tp, fp, cum, np.zeros(2))
-        t0 = np.array(model.config.stress_free_temperature_c, dtype=float)
-        return cls(tp, fp, cum, table._primitive(t0))
+        cum = table_integrals(tp, fp)
+        t0 = model.config.stress_free_temperature_c
+        return cls(tp, fp, cum, table_primitive(t0, tp, fp, cum))
 
     def _primitive(self, t: NDArray) -> NDArray:
-        tp = self.temps
-        idx = np.clip(np.searchsorted(tp, t, side="right") - 1, 0, tp.size - 2)
-        f0 = self.alpha[:, idx]
-        slope = (self.alpha[:, idx + 1] - f0) / (tp[idx + 1] - tp[idx])
-        dx = t - tp[idx]
-        return self.cum[:, idx] + f0 * dx + 0.5 * slope * dx * dx
+        return table_primitive(t, self.temps, self.alpha, self.cum)
 
     def __call__(self, t: NDArray) -> NDArray:
         """Strains ``(2,) + t.shape`` at temperatures ``t`` [°C]."""

@@ -8,7 +8,12 @@ Online (:meth:`FlutterMonitor.update`), for Mach ``M``, dynamic pressure
 ``q`` and leading/trailing-edge temperatures (Eq 13):
 
 1. evaluate the ply stiffness at the column-edge temperatures (Eq 12) and
-   combine the precomputed zone stiffnesses (Eq 10-11);
+   combine the precomputed zone stiffnesses (Eq 10-11); with restrained in-plane
+   edges (``thermal.inplane_edges`` immovable or elastic), the thermal prestress from
+   the reduced membrane and its projected geometric stiffness
+   (:mod:`flutter_monitor.core.membrane`; the full membrane solve for a field other
+   than the linear one), and the buckling factor: at or below 1 the report is
+   ``error`` "thermally buckled" with no margin;
 2. solve the reduced structural eigenproblem (natural frequencies; the full-order one
    with ``monitor.solver: full``);
 3. search the undamped coalescence boundary ``lambda_cr`` (Eq 31) with the
@@ -325,12 +330,19 @@ class FlutterMonitor:
         kg = k_red = None
         if cfg.thermal.inplane_edges == "free":
             mu_buckle = math.inf
-        elif self.reduced is not None and self.reduced.prestress is not None:
+        elif self.reduced is not None and self.reduced.prestress is not None and field is None:
             # Online: reduced membrane solve and geometric stiffness from precomputed
             # pieces, and the buckling factor of the small r x r problem.
             assert self._strains is not None
             r_zone = model.thermal_resultants(zone_q, to_zones(self._strains(t_points)))
             kg = self.reduced.prestress.geometric(zone_q, r_zone)
+            k_red = self.reduced.stiffness(zone_q)
+            mu_buckle = buckling_factor(k_red, kg)
+        elif self.reduced is not None:
+            # Another field than the linear one (e.g. per column): the reduced membrane is
+            # trained and certified on linear fields only, so the in-plane forces come from
+            # the full membrane solve, projected on the bending basis.
+            kg = self._exact_prestress(field_, self.reduced.basis)
             k_red = self.reduced.stiffness(zone_q)
             mu_buckle = buckling_factor(k_red, kg)
         else:
@@ -341,6 +353,7 @@ class FlutterMonitor:
                 (
                     f"thermally buckled (buckling factor {mu_buckle:.3g} <= 1): linear flutter "
                     "result invalid",
+                    *warnings,  # e.g. outside the certified envelope: mu is not certified
                 ),
                 c,
                 lambda_now=lam_now,
@@ -457,6 +470,16 @@ class FlutterMonitor:
         return env.contains(float(t.min()), float(t.max())) and env.contains(
             float(t.max()), float(t.min())
         )
+
+    def _exact_prestress(self, field_: TemperatureField, basis: NDArray) -> NDArray:
+        """Project the full thermal prestress of ``field_`` on ``basis`` ``(n_free, r)``.
+
+        Returns the reduced geometric stiffness ``V^T K_G V / omega_ref^2`` ``(r, r)``, in
+        kappa units (one sparse membrane solve and one assembly: not online speed).
+        """
+        model = self.model
+        kg = model.geometric_stiffness(model.thermal_inplane_forces(field_))
+        return np.asarray(basis.T @ (kg @ basis)) / model.omega_ref**2
 
     def _reduced_g_hat(self, phi: NDArray, mach: float) -> NDArray:
         assert self.reduced is not None

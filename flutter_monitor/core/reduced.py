@@ -48,6 +48,7 @@ from numpy.typing import NDArray
 from scipy.linalg.lapack import dsygvd as _dsygvd
 
 from .analysis import (
+    NU_FLOOR,
     FlutterAnalysis,
     SingularPanelError,
     buckling_modes,
@@ -63,7 +64,6 @@ from .config import LAMBDA_RTOL, ConfigError, FlutterConfig
 from .envelope import Envelope
 from .flutter import FlutterResult, coalescence_boundary
 from .membrane import (
-    NU_FLOOR,
     ReducedMembrane,
     ReducedPrestress,
     buckling_factor,
@@ -471,8 +471,8 @@ def _buckling_error(mu_r: float, mu_f: float) -> float:
     """Return the buckling-factor error ``|nu_r - nu_f| / max(nu_r, nu_f, BUCKLING_NU_SCALE)``.
 
     With ``nu = 1 / mu`` (0 for ``mu = inf``): the relative error of ``mu`` up to
-    ``1 / BUCKLING_NU_SCALE``; beyond, an error in ``nu`` (a factor of thousands is no
-    buckling either way).
+    ``1 / BUCKLING_NU_SCALE`` (100); beyond, an absolute error in ``nu`` scaled by
+    ``BUCKLING_NU_SCALE`` (a buckling factor above 100 is no buckling either way).
     """
     nu_r = 0.0 if not mu_r < 1.0 / NU_FLOOR else 1.0 / mu_r
     nu_f = 0.0 if not mu_f < 1.0 / NU_FLOOR else 1.0 / mu_f
@@ -556,20 +556,25 @@ def build_certified_model(
     krylov_modes = 0
     snap_modes = 0
     max_snap = min(model.n_free - 2, cfg.max_size)  # modes per training field
+
+    def keep_fallback(why: str) -> ReducedModel | None:
+        if fallback is not None:
+            log.warning(
+                "reduced.lambda_rtol (automatic %g for the robust margin) not reached (%s): "
+                "keeping the basis certified to %g; the robust margin's sensitivities are "
+                "only as accurate as that",
+                lambda_rtol,
+                why,
+                fallback_rtol,
+            )
+        return fallback
+
     while True:
         if size > cfg.max_size:
             last = last or f"{m} flutter modes need a basis of at least {size} vectors"
-            if fallback is not None:
-                log.warning(
-                    "reduced.lambda_rtol (automatic %g for the robust margin) not reached "
-                    "within reduced.max_size %d (%s): keeping the basis certified to %g; the "
-                    "robust margin's sensitivities are only as accurate as that",
-                    lambda_rtol,
-                    cfg.max_size,
-                    last,
-                    fallback_rtol,
-                )
-                return fallback
+            kept = keep_fallback(f"within reduced.max_size {cfg.max_size}: {last}")
+            if kept is not None:
+                return kept
             raise CertificationError(
                 f"reduced.max_size: {cfg.max_size!r} is too small to certify the online "
                 f"engine against the full path ({last}); allowed: a larger reduced.max_size "
@@ -590,6 +595,11 @@ def build_certified_model(
             pod = _Pod(model, keep, rest)
             basis = pod.basis(size)
         if basis.shape[1] < 2 * max(m, N_CERTIFIED_FREQUENCIES) + 2:
+            kept = keep_fallback(
+                f"{snap_modes} snapshot modes per field span only {basis.shape[1]} directions"
+            )
+            if kept is not None:
+                return kept
             raise CertificationError(
                 f"reduced.snapshot_modes: {snap_modes!r} modes per field span only "
                 f"{basis.shape[1]} directions, too few for {m} flutter modes ({last}); "

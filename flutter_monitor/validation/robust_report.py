@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.analysis import beta_of_mach
-from ..core.config import UncertaintyConfig, load_config
+from ..core.config import ROBUST_LAMBDA_RTOL, UncertaintyConfig, load_config
 from ..core.monitor import FlightCondition, FlutterMonitor
 from ..core.montecarlo import monte_carlo
 from ..core.thermal import LinearField
@@ -92,6 +92,18 @@ def robust_section(config: Path, out: Path, samples: int = 400, seed: int = 14) 
     share = f"{below} ({below / samples:.2%}; 99 % binomial band of {p_fail:g}: "
     share += f"{int(lo)} to {int(hi)})"
     emp = f"{q_emp:.6g} Pa (bound / quantile = {bound / q_emp:.4f})"
+    engine = (
+        f"The engine is certified to `lambda_cr` within {cert.lambda_rtol:g} of the full path "
+        f"(reduced basis r = {cert.basis_size}, {cert.flutter_modes} flutter modes)"
+    )
+    if cert.lambda_rtol <= ROBUST_LAMBDA_RTOL:
+        engine += (
+            " (the automatic `reduced.lambda_rtol` with an `uncertainty` section), which keeps"
+            " the sensitivities within 1e-3 of the full path's central differences"
+            " (`tests/core/test_robust.py`)."
+        )
+    else:
+        engine += f": {rb.note or 'looser than the robust target'}."
     return f"""{BEGIN}
 ## Robust margin under structural scatter (issue 14)
 
@@ -101,11 +113,7 @@ density {SCATTER.thickness_cov:.0%}, each ply angle {SCATTER.ply_angle_sigma_deg
 normal draws). The online engine (`FlutterMonitor.update`, reduced and certified) gives the
 sensitivities of the onset (exceptional point) without a new search, the first-order bound
 `q_cr (1 - z sigma_rel)` with `z = Phi^-1({SCATTER.probability:g})` and the onset at the design
-point; the bound is the lower of the two ({which} here). The engine is certified to
-`lambda_cr` within {cert.lambda_rtol:g} of the full path (the automatic `reduced.lambda_rtol`
-with an `uncertainty` section; reduced basis r = {cert.basis_size}, {cert.flutter_modes} flutter
-modes), which keeps the sensitivities within 1e-3 of the full path's central differences
-(`tests/core/test_robust.py`).
+point; the bound is the lower of the two ({which} here). {engine}
 
 | | value |
 |---|---|

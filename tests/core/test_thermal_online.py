@@ -141,6 +141,35 @@ def test_default_laminate_past_buckling_is_error(default_pair):
         assert r.thermal_buckling_factor == pytest.approx(ref.thermal_buckling_factor, rel=1e-4)
 
 
+#: Column temperatures as shares of the uniform buckling rise: fields outside the linear
+#: span that the reduced membrane is trained on.
+COLUMN_FIELDS = {
+    "hot_spot": lambda k, nx: np.where(k == nx // 2, 0.8, 0.3),
+    "alternating": lambda k, nx: np.where(k % 2 == 0, 0.7, 0.3),
+    "hot_first_column": lambda k, nx: np.where(k == 0, 0.85, 0.2),
+}
+
+
+@pytest.mark.parametrize("shape", list(COLUMN_FIELDS), ids=list(COLUMN_FIELDS))
+def test_column_field_gets_the_exact_prestress(default_pair, shape):
+    """A per-column field is not in the reduced membrane's span: its prestress is exact.
+
+    (The reduced resultants were 26-30 % off on these fields, so the buckling factor was
+    1.4 % off with status OK before the monitor fell back to the full membrane solve.)
+    """
+    online, full = default_pair
+    t0 = stress_free_temperature(online.model.config)
+    dt_cr = uniform_buckling_temperature(online.model) - t0
+    nx = online.model.mesh.nx
+    field = ColumnField(t0 + dt_cr * COLUMN_FIELDS[shape](np.arange(nx), nx))
+    c = FlightCondition(3.0, 3e4, field.t_columns_c[0], field.t_columns_c[-1])
+    r, ref = online.update(c, field), full.update(c, field)
+    assert r.status == ref.status and r.flutter_found and ref.flutter_found
+    assert r.thermal_buckling_factor == pytest.approx(ref.thermal_buckling_factor, rel=MU_RTOL)
+    assert np.allclose(r.natural_frequencies_hz, ref.natural_frequencies_hz, rtol=FREQ_RTOL)
+    assert r.lambda_cr == pytest.approx(ref.lambda_cr, rel=LAMBDA_RTOL)
+
+
 # ---------------------------------------------------------------------- the pieces
 @pytest.fixture(scope="module")
 def pieces(default_panel):
