@@ -317,30 +317,34 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def _ros_command(name: str, rest: list[str]) -> int:
+    """Run ``node``, ``run`` or ``bag``: they need the ``ros`` extra (``bag`` also ``bag``)."""
+    try:
+        if name == "node":
+            from .ros.node import main as command
+        elif name == "run":
+            from .ros.replay import run_main as command
+        else:
+            from .ros.bag import bag_main as command
+    except ImportError as exc:
+        root = (exc.name or "").split(".")[0]
+        if root in ("", "flutter_monitor", "msg_adapters"):
+            raise  # a bug of ours, not a missing dependency
+        extra = "bag" if root == "rosbags" else "ros"  # rclpy, message packages, ...
+        print(
+            f"flutter-monitor {name}: needs the {root} package (pip install "
+            f"'flutter_monitor[{extra}]')",
+            file=sys.stderr,
+        )
+        return 2
+    return int(command(rest))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``flutter-monitor`` console script."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv and argv[0] == "node":
-        from .ros.node import main as node_main
-
-        return node_main(argv[1:])
-    if argv and argv[0] == "run":
-        from .ros.replay import run_main
-
-        return run_main(argv[1:])
-    if argv and argv[0] == "bag":
-        try:
-            from .ros.bag import bag_main
-        except ImportError as exc:
-            if (exc.name or "").split(".")[0] == "rosbags":
-                print(
-                    "flutter-monitor bag: needs the rosbags package "
-                    "(pip install 'flutter_monitor[bag]')",
-                    file=sys.stderr,
-                )
-                return 2
-            raise
-        return bag_main(argv[1:])
+    if argv and argv[0] in ("node", "run", "bag"):
+        return _ros_command(argv[0], argv[1:])
     args = _parser().parse_args(argv)
     logging.basicConfig(
         level=logging.INFO if args.verbose else logging.WARNING,

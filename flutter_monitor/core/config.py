@@ -472,7 +472,7 @@ class ReducedConfig:
 
 #: The ``monitor.*`` settings that may change at run time -> their allowed range
 #: ``[low, high]`` (inclusive). :class:`NodeConfig` (YAML) and the ROS parameter
-#: descriptors (:mod:`.node_params`) both read their limits from here.
+#: descriptors (:mod:`flutter_monitor.ros.parameters`) both read their limits from here.
 RUNTIME_RANGES: dict[str, tuple[float, float]] = {
     "margin_warn_threshold": (0.0, 1000.0),
     "input_timeout_s": (1e-3, 3600.0),

@@ -1,4 +1,6 @@
-"""ROS 2 node ``flutter_monitor``: a thin layer over :class:`~.monitor.FlutterMonitor`.
+"""ROS 2 node ``flutter_monitor``: a thin layer over the core's ``FlutterMonitor``.
+
+(:class:`flutter_monitor.core.monitor.FlutterMonitor`.)
 
 Topics (relative names, so a namespace or remapping places one node per panel):
 
@@ -9,7 +11,8 @@ Topics (relative names, so a namespace or remapping places one node per panel):
 * outputs (reliable): ``flutter/margin`` (q_cr/q - 1), ``flutter/critical_dynamic_pressure``
   [Pa], ``flutter/frequencies`` and ``flutter/natural_frequencies`` [Hz], with an
   ``uncertainty`` section also ``flutter/margin_lower_bound`` and
-  ``flutter/critical_dynamic_pressure_lower_bound`` [Pa] (:mod:`.robust`), and ``/diagnostics``
+  ``flutter/critical_dynamic_pressure_lower_bound`` [Pa]
+  (:mod:`flutter_monitor.core.robust`), and ``/diagnostics``
   (every ``monitor.diagnostics_period_s`` and at once on a change of level), which stays
   global under a namespace: one ``DiagnosticStatus`` named ``"<fully qualified node name>:
   flutter margin"`` whose ``hardware_id`` is ``monitor.panel_id`` (default: the node's name).
@@ -34,15 +37,15 @@ inputs are present, valid and younger than ``monitor.input_timeout_s``; no non-f
 number is ever published.
 
 Parameters: every model key is declared read-only as ``section.key``, each with a typed
-value (an automatic optional temperature as NaN, see :mod:`.node_params`), so
+value (an automatic optional temperature as NaN, see :mod:`.parameters`), so
 ``ros2 param dump`` shows them all and its output loads back with ``--params-file``; the
 ``monitor.*`` thresholds, timeout and rates can change at run time and invalid values are
 refused with the reason.
 
 The class is the wiring only; its parts live in their own modules: the parameters
-(:mod:`.node_params`), the inputs behind their gate (:mod:`.node_inputs`), the update
-policy (:mod:`.update_policy`), the outputs (:mod:`.node_outputs`), the ``/diagnostics``
-content (:mod:`.node_diagnostics`) and the process entry (:mod:`.node_main`).
+(:mod:`.parameters`), the inputs behind their gate (:mod:`.inputs`), the update
+policy (:mod:`.update_policy`), the outputs (:mod:`.outputs`), the ``/diagnostics``
+content (:mod:`.diagnostics`, :mod:`.health`) and the process entry (:mod:`.main`).
 """
 
 from __future__ import annotations

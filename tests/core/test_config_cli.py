@@ -181,3 +181,27 @@ def test_plot_without_matplotlib_is_a_clear_error(tmp_path) -> None:
     assert out.returncode == 2, out.stderr
     assert "--plot needs matplotlib" in out.stderr and "Traceback" not in out.stderr
     assert not png.exists()
+
+
+#: Run a ``flutter-monitor`` command as if the ``ros`` extra were not installed.
+_WITHOUT_ROS = """
+import sys
+for name in ("rclpy", "builtin_interfaces", "std_msgs", "sensor_msgs", "diagnostic_msgs"):
+    sys.modules[name] = None  # any import of it fails
+from flutter_monitor.cli import main
+sys.exit(main([sys.argv[1], "--help"]))
+"""
+
+
+@pytest.mark.parametrize("command", ["node", "run", "bag"])
+def test_ros_commands_without_the_ros_extra_say_what_to_install(command) -> None:
+    proc = subprocess.run(
+        [sys.executable, "-c", _WITHOUT_ROS, command],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert f"flutter-monitor {command}: needs the " in proc.stderr
+    assert "pip install 'flutter_monitor[ros]'" in proc.stderr
+    assert "Traceback" not in proc.stderr
