@@ -164,9 +164,13 @@ def profile_from_mapping(doc: Any) -> FlightProfile:
     t = np.asarray(cols["t_s"])
     if np.any(np.diff(t) <= 0):
         raise ProfileError(f"flight_profile.points[].t_s: {t.tolist()} must increase strictly")
+    mach, q_pa, t_le, t_te = (np.asarray(cols[i.diagnostic_key]) for i in INPUT_NAMES)
     return FlightProfile(
         t_s=t,
-        **{i.field: np.asarray(cols[i.diagnostic_key]) for i in INPUT_NAMES},
+        mach=mach,
+        dynamic_pressure_pa=q_pa,
+        t_leading_c=t_le,
+        t_trailing_c=t_te,
         rate_hz=rate,
     )
 

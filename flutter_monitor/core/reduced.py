@@ -557,7 +557,7 @@ def build_certified_model(
     snap_modes = 0
     max_snap = min(model.n_free - 2, cfg.max_size)  # modes per training field
 
-    def keep_fallback(why: str) -> ReducedModel | None:
+    def keep_fallback(why: str) -> tuple[ReducedModel, Certificate] | None:
         if fallback is not None:
             log.warning(
                 "reduced.lambda_rtol (automatic %g for the robust margin) not reached (%s): "

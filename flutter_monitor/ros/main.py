@@ -37,20 +37,20 @@ __all__ = [
 ]
 
 
-def default_config_path() -> Path:
-    """Locate the default configuration file.
+def default_config_path(name: str = "flutter_monitor.yaml") -> Path:
+    """Locate a shipped configuration file (default: the node's default configuration).
 
-    The installed ``share/flutter_monitor/config/flutter_monitor.yaml``, else the repo's.
+    The installed ``share/flutter_monitor/config/<name>``, else the repo's ``config/<name>``.
     """
     try:
         from ament_index_python.packages import get_package_share_directory
 
-        p = Path(get_package_share_directory("flutter_monitor")) / "config" / "flutter_monitor.yaml"
+        p = Path(get_package_share_directory("flutter_monitor")) / "config" / name
         if p.is_file():
             return p
     except Exception:  # noqa: BLE001 - not installed with colcon: fall back to the repo
         pass
-    return Path(__file__).resolve().parents[2] / "config" / "flutter_monitor.yaml"
+    return Path(__file__).resolve().parents[2] / "config" / name
 
 
 def limit_blas_threads(n: int = 1) -> int:

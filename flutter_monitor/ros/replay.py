@@ -32,7 +32,8 @@ from ..core.config import ConfigError, load_config
 from ..core.input_names import INPUT_NAMES
 from ..core.monitor import FlightCondition
 from ..core.profile import FlightProfile, ProfileError, load_profile
-from .node import OUTPUT_QOS, FlutterMonitorNode, limit_blas_threads, one_line
+from .main import default_config_path, limit_blas_threads, one_line
+from .node import OUTPUT_QOS, FlutterMonitorNode
 
 __all__ = ["Replayer", "Row", "run_main", "write_csv", "write_png"]
 
@@ -239,11 +240,12 @@ def write_png(rows: list[Row], path: Path, warn_threshold: float) -> bool:
     return True
 
 
-def _default_profile(config_path: Path) -> Path:
-    for p in (Path("config/flight_profile.yaml"), config_path.parent / "flight_profile.yaml"):
+def _shipped(name: str, *candidates: Path) -> Path:
+    """Return the first existing candidate, else the shipped ``config/<name>``."""
+    for p in candidates:
         if p.is_file():
             return p
-    return Path(__file__).resolve().parents[2] / "config" / "flight_profile.yaml"
+    return default_config_path(name)
 
 
 def _record_problem(path: Path) -> str:
@@ -263,8 +265,19 @@ def run_main(argv: list[str] | None = None) -> int:
         prog="flutter-monitor run",
         description="Start the node and replay a flight profile on its topics.",
     )
-    ap.add_argument("--config", type=Path, default=Path("config/demo_panel.yaml"))
-    ap.add_argument("--profile", type=Path, default=None, help="flight-profile YAML")
+    ap.add_argument(
+        "--config",
+        type=Path,
+        default=None,
+        help="panel configuration YAML (default: ./config/demo_panel.yaml, else the shipped one)",
+    )
+    ap.add_argument(
+        "--profile",
+        type=Path,
+        default=None,
+        help="flight-profile YAML (default: ./config/flight_profile.yaml, else the one beside "
+        "--config, else the shipped one)",
+    )
     ap.add_argument("--out", type=Path, default=Path("out"), help="folder for CSV and PNG")
     ap.add_argument("--speed", type=float, default=1.0, help="replay speed factor (> 0)")
     ap.add_argument("--quiet", action="store_true", help="no line per update")
@@ -275,9 +288,15 @@ def run_main(argv: list[str] | None = None) -> int:
     if not (opts.speed > 0 and math.isfinite(opts.speed)):
         print(f"flutter-monitor run: --speed {opts.speed!r} must be > 0", file=sys.stderr)
         return 2
+    config_path = opts.config or _shipped("demo_panel.yaml", Path("config/demo_panel.yaml"))
+    profile_path = opts.profile or _shipped(
+        "flight_profile.yaml",
+        Path("config/flight_profile.yaml"),
+        config_path.parent / "flight_profile.yaml",
+    )
     try:
-        config = load_config(opts.config)
-        profile = load_profile(opts.profile or _default_profile(opts.config))
+        config = load_config(config_path)
+        profile = load_profile(profile_path)
     except (ConfigError, ProfileError) as exc:
         print(f"flutter-monitor run: {one_line(exc)}", file=sys.stderr)
         return 2

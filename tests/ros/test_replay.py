@@ -16,6 +16,7 @@ from ros_probe import new_domain_id  # noqa: E402
 
 from flutter_monitor.core.monitor import FlightCondition, FlutterMonitor  # noqa: E402
 from flutter_monitor.core.profile import ProfileError, load_profile  # noqa: E402
+from flutter_monitor.ros import replay  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -162,3 +163,18 @@ def test_record_refuses_an_existing_bag(tmp_path: Path, capsys) -> None:
     assert run_main(argv) == 2
     assert "exists already; not overwriting" in capsys.readouterr().err
     assert not (tmp_path / "flight_log.csv").exists()  # stopped before the run
+
+
+def test_run_finds_its_default_files_from_any_folder(tmp_path, monkeypatch) -> None:
+    """Outside the repository (an installed package) the shipped demo files are used."""
+    monkeypatch.chdir(tmp_path)
+    config = replay._shipped("demo_panel.yaml", Path("config/demo_panel.yaml"))
+    assert config.is_file() and config.samefile(DEMO)
+    profile = replay._shipped("flight_profile.yaml", Path("config/flight_profile.yaml"))
+    assert load_profile(profile).rate_hz > 0
+    # A file in the working folder wins.
+    (tmp_path / "config").mkdir()
+    (tmp_path / "config" / "demo_panel.yaml").write_text(DEMO.read_text())
+    assert replay._shipped("demo_panel.yaml", Path("config/demo_panel.yaml")) == Path(
+        "config/demo_panel.yaml"
+    )
