@@ -5,6 +5,10 @@ layer folders ``core/``, ``ros/`` and ``validation/``. Importing an old path sti
 works: it loads the new module under the old name too and warns once with a
 :class:`DeprecationWarning` that names the new path. Nothing is imported before a
 caller asks for it, so ``import flutter_monitor`` stays free of rclpy.
+
+The new module keeps its own ``__spec__`` (so :func:`importlib.reload` and its deferred
+relative imports work after an old path was imported), and ``python -m <old path>`` runs
+the new module as ``__main__`` after the warning.
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ import importlib.abc
 import importlib.machinery
 import sys
 import warnings
-from types import ModuleType
+from types import CodeType, ModuleType
 
 __all__ = ["MOVED", "install"]
 
@@ -38,10 +42,28 @@ MOVED: dict[str, str] = {
     "replay": "flutter_monitor.ros.replay",
     "update_policy": "flutter_monitor.ros.update_policy",
     "plots": "flutter_monitor.validation.plots",
-    "reproduce": "flutter_monitor.validation",
+    # The old module's names are spread over validation.tables, .study, .figures, .reproduce.
+    "reproduce": "flutter_monitor.validation._reproduce_compat",
     "robust_report": "flutter_monitor.validation.robust_report",
     "validation_notes": "flutter_monitor.validation.report",
 }
+
+#: Where the warning sends the reader when it is not :data:`MOVED`'s target itself.
+_ADVICE: dict[str, str] = {
+    "reproduce": (
+        "flutter_monitor.validation (or its modules tables, study, figures and reproduce)"
+    ),
+}
+
+
+def _new_path(fullname: str) -> str:
+    return MOVED[fullname.rpartition(".")[2]]
+
+
+def _message(fullname: str) -> str:
+    """Return the deprecation message for the old path ``fullname``."""
+    leaf = fullname.rpartition(".")[2]
+    return f"{fullname} is deprecated; import {_ADVICE.get(leaf, MOVED[leaf])} instead"
 
 
 class _Alias(importlib.abc.MetaPathFinder, importlib.abc.Loader):
@@ -57,17 +79,34 @@ class _Alias(importlib.abc.MetaPathFinder, importlib.abc.Loader):
         return importlib.machinery.ModuleSpec(fullname, self)
 
     def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType:
-        """Import the new module and hand it out under the old name."""
-        new = MOVED[spec.name.rpartition(".")[2]]
-        warnings.warn(
-            f"{spec.name} is deprecated; import {new} instead",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        return importlib.import_module(new)
+        """Import the new module and hand it out under the old name.
+
+        The import machinery then sets the module's ``__spec__`` to the alias ``spec``;
+        the module's own spec is kept in ``spec.loader_state`` for :meth:`exec_module`.
+        """
+        warnings.warn(_message(spec.name), DeprecationWarning, stacklevel=2)
+        module = importlib.import_module(_new_path(spec.name))
+        spec.loader_state = module.__spec__
+        return module
 
     def exec_module(self, module: ModuleType) -> None:
-        """Nothing to run: the new module is already executed."""
+        """Give the (already executed) new module its own ``__spec__`` back."""
+        alias = module.__spec__
+        if alias is not None and alias.loader is self and alias.loader_state is not None:
+            module.__spec__ = alias.loader_state
+
+    def get_code(self, fullname: str) -> CodeType:
+        """Return the code ``python -m <old path>`` runs: warn, run the new module as main.
+
+        :mod:`runpy` executes this code as ``__main__``; the new module then runs under
+        its own spec (:func:`runpy.run_module`), so its relative imports resolve.
+        """
+        source = (
+            "import runpy, warnings\n"
+            f"warnings.warn({_message(fullname)!r}, DeprecationWarning, stacklevel=1)\n"
+            f"runpy.run_module({_new_path(fullname)!r}, run_name='__main__', alter_sys=True)\n"
+        )
+        return compile(source, f"<{fullname}: deprecated alias>", "exec")
 
 
 _FINDER = _Alias()

@@ -9,23 +9,31 @@ context down (and chain to this one), so the behaviour is the same at every mome
 node's life. What is left unguarded is the interpreter's own start-up (about 50 ms on
 the development machine) before this module runs.
 
-This module imports nothing but :mod:`os`, :mod:`signal` and :mod:`sys` at import time.
+This module imports nothing but :mod:`signal`, :mod:`sys` and the equally light
+:mod:`flutter_monitor.ros.startup` (:mod:`os`, :mod:`sys`) at import time.
 
 With ``FLUTTER_MONITOR_TRACE_STARTUP=1`` in the environment, the node writes one line
 ``flutter_monitor startup: <phase>`` to stderr as it enters each phase of its start-up
-(:func:`startup_phase`), so that a test or a supervisor can act at a known moment.
+(:func:`startup_phase`, defined in :mod:`flutter_monitor.ros.startup` so that the ROS
+layer need not import this top layer), so that a test or a supervisor can act at a known
+moment.
 """
 
 from __future__ import annotations
 
-import os
 import signal
 import sys
 
-__all__ = ["cli_main", "install_stop_handlers", "is_stop_request", "node_main", "startup_phase"]
+from .ros.startup import TRACE_STARTUP_ENV, startup_phase
 
-#: Environment variable that turns on the start-up phase lines (:func:`startup_phase`).
-TRACE_STARTUP_ENV = "FLUTTER_MONITOR_TRACE_STARTUP"
+__all__ = [
+    "TRACE_STARTUP_ENV",
+    "cli_main",
+    "install_stop_handlers",
+    "is_stop_request",
+    "node_main",
+    "startup_phase",
+]
 
 #: Commands of ``flutter-monitor`` for which a stop request is a normal end (exit 0).
 _LONG_RUNNING = ("node", "run")
@@ -35,18 +43,6 @@ def install_stop_handlers() -> None:
     """Make SIGINT and SIGTERM raise :class:`KeyboardInterrupt` in the main thread."""
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, signal.default_int_handler)
-
-
-def startup_phase(phase: str) -> None:
-    """Announce a start-up phase on stderr when :data:`TRACE_STARTUP_ENV` is ``1``.
-
-    Phases of the node, in order: ``stop-handlers`` (installed; the heavy imports
-    follow), ``imported``, ``configured`` (the YAML file loaded and checked) and
-    ``precomputing`` (the FE matrices and the certified reduced model being built).
-    """
-    if os.environ.get(TRACE_STARTUP_ENV) == "1":
-        sys.stderr.write(f"flutter_monitor startup: {phase}\n")
-        sys.stderr.flush()
 
 
 def is_stop_request(exc: BaseException) -> bool:

@@ -26,7 +26,7 @@ from rclpy.signals import (
 )
 
 from ..core.config import ConfigError, load_config
-from ..entry import startup_phase
+from .startup import startup_phase
 
 __all__ = [
     "default_config_path",
