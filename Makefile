@@ -17,7 +17,7 @@ ROS_ENV := ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_DOMAIN_ID=$(ROS_DOMAIN_ID
 
 venv: $(VENV)/.installed
 
-$(VENV)/.installed: pyproject.toml setup.py setup.cfg
+$(VENV)/.installed: pyproject.toml setup.py setup.cfg package.xml
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install --upgrade pip
 	$(PY) -m pip install -e '.[$(EXTRAS)]'
