@@ -4,8 +4,11 @@ Reads the four input topics (``mach``, ``dynamic_pressure``, ``leading_edge_temp
 ``trailing_edge_temperature``, with or without a leading slash) of a rosbag2 bag (MCAP or
 sqlite3, read with the pure-Python ``rosbags`` library), feeds them in log-time order to the
 node's own :class:`~.update_policy.UpdatePolicy` with the bag's log time as its clock, and
-writes what the node would publish: ``/flutter/margin``, ``/flutter/critical_dynamic_pressure``,
-``/flutter/frequencies``, ``/flutter/natural_frequencies`` and ``/diagnostics``. The node's
+writes what the node would publish (its own output table, :mod:`.output_table`):
+``/flutter/margin``, ``/flutter/critical_dynamic_pressure``, ``/flutter/frequencies``,
+``/flutter/natural_frequencies``, with an ``uncertainty`` section also
+``/flutter/margin_lower_bound`` and ``/flutter/critical_dynamic_pressure_lower_bound``, and
+``/diagnostics``. The node's
 timers (deferred update, ``/diagnostics`` period, staleness watchdog) are simulated on log
 time, so the run is deterministic and as fast as the engine. Each flutter output is logged
 at the log time of the newest input of the set it was computed from (the one that
@@ -39,8 +42,6 @@ from msg_adapters import (
     DiagnosticLevel,
     diagnostic_array,
     diagnostic_status,
-    float64_message,
-    frequencies_message,
     input_to_value,
 )
 
@@ -48,6 +49,7 @@ from ..core.config import ConfigError, MonitorConfig, load_config
 from ..core.input_names import INPUT_NAMES, INPUTS
 from ..core.monitor import FlutterMonitor, MonitorReport, Status
 from .diagnostics import DIAGNOSTIC_SUFFIX, diagnostic_level, diagnostic_values
+from .output_table import MARGIN_ATTR, flutter_outputs
 from .update_policy import UpdatePolicy
 
 __all__ = [
@@ -59,6 +61,7 @@ __all__ = [
     "evaluate_bag",
     "format_summary",
     "open_writer",
+    "output_topics",
 ]
 
 #: Accepted bag message types per input -> the type name that :mod:`msg_adapters` uses.
@@ -67,14 +70,20 @@ INPUT_BAG_TYPES: dict[str, dict[str, str]] = {
 }
 _CLASSES = {"std_msgs/Float64": Float64, "sensor_msgs/Temperature": Temperature}
 
-#: Output topics (as the node in the root namespace publishes them) -> message type.
-OUTPUT_TOPICS: dict[str, str] = {
-    "/flutter/margin": "std_msgs/msg/Float64",
-    "/flutter/critical_dynamic_pressure": "std_msgs/msg/Float64",
-    "/flutter/frequencies": "std_msgs/msg/Float64MultiArray",
-    "/flutter/natural_frequencies": "std_msgs/msg/Float64MultiArray",
-    "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
-}
+
+def output_topics(robust: bool = False) -> dict[str, str]:
+    """Output topics (as the node in the root namespace publishes them) -> message type.
+
+    ``robust``: the configuration has an ``uncertainty`` section, so the robust lower
+    bounds too. The flutter topics come from :mod:`.output_table`, the node's own table.
+    """
+    topics = {f"/{o.topic}": o.type_name for o in flutter_outputs(robust)}
+    topics["/diagnostics"] = "diagnostic_msgs/msg/DiagnosticArray"
+    return topics
+
+
+#: The output topics without an ``uncertainty`` section (:func:`output_topics`).
+OUTPUT_TOPICS: dict[str, str] = output_topics(False)
 
 #: The node the bag tool stands in for: its diagnostic status name, and the default
 #: ``hardware_id`` when ``monitor.panel_id`` is empty (as the node sends them).
@@ -159,6 +168,7 @@ class _Offline:
         self.level_time = {lv.name: 0.0 for lv in DiagnosticLevel}
         self.min_margin = (math.inf, math.nan)
         self.margins = 0
+        self.outputs = flutter_outputs(config.panel.uncertainty.enabled)
         self._diag_period = self.ncfg.diagnostics_period_s
         self._watch_period = min(max(self.ncfg.input_timeout_s / 5.0, 0.01), 0.25)
         self._k_diag = 1
@@ -252,23 +262,14 @@ class _Offline:
             counts["outputs_withheld"] += 1
             return
         t_ns = self.newest_ns
-        outputs: tuple[tuple[str, Callable[[], Any]], ...] = (
-            ("/flutter/margin", lambda: float64_message(r.margin)),
-            (
-                "/flutter/critical_dynamic_pressure",
-                lambda: float64_message(r.critical_dynamic_pressure_pa),
-            ),
-            ("/flutter/frequencies", lambda: frequencies_message(r.frequencies_hz)),
-            ("/flutter/natural_frequencies", lambda: frequencies_message(r.natural_frequencies_hz)),
-        )
-        for topic, make in outputs:
+        for out in self.outputs:
             try:
-                msg = make()
+                msg = out.message(r)
             except AdapterError:
                 counts["outputs_withheld"] += 1
                 continue
-            self.write(topic, t_ns, msg)
-            if topic == "/flutter/margin":
+            self.write(f"/{out.topic}", t_ns, msg)
+            if out.attr == MARGIN_ATTR:
                 counts["margins_published"] += 1
                 self.margins += 1
                 if r.margin < self.min_margin[0]:
@@ -401,7 +402,8 @@ def _run(
     total: int,
     progress: Callable[[int, int], None] | None,
 ) -> BagSummary:
-    out = {topic: add(topic, msgtype) for topic, msgtype in OUTPUT_TOPICS.items()}
+    robust = config.panel.uncertainty.enabled
+    out = {topic: add(topic, msgtype) for topic, msgtype in output_topics(robust).items()}
 
     def write(topic: str, t_ns: int, msg: Any) -> None:
         writer.write(out[topic], t_ns, serialize_message(msg))

@@ -1,15 +1,15 @@
 """The monitor node's outputs: one publisher per output topic, fed a report at a time.
 
-:class:`NodeOutputs` creates the node's output publishers (``flutter/*`` and
-``/diagnostics``) and publishes a :class:`~.monitor.MonitorReport`'s numbers, converted
-by :mod:`msg_adapters`: a report whose outputs are not publishable
-(:attr:`~.monitor.MonitorReport.outputs_publishable`) and any non-finite number are
-withheld and counted, never published.
+:class:`NodeOutputs` creates the node's output publishers (``flutter/*``, from the table
+in :mod:`.output_table` that the bag tool shares, and ``/diagnostics``) and publishes a
+:class:`~.monitor.MonitorReport`'s numbers, converted by :mod:`msg_adapters`: a report
+whose outputs are not publishable (:attr:`~.monitor.MonitorReport.outputs_publishable`)
+and any non-finite number are withheld and counted, never published.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, MutableMapping
+from collections.abc import Mapping, MutableMapping
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -17,12 +17,12 @@ from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from std_msgs.msg import Float64, Float64MultiArray
 
-from msg_adapters import AdapterError, DiagnosticLevel, float64_message, frequencies_message
+from msg_adapters import AdapterError, DiagnosticLevel
 
 from ..core.monitor import MonitorReport
 from .diagnostics import diagnostic_message
+from .output_table import MARGIN_ATTR, Output, flutter_outputs
 
 __all__ = ["OUTPUT_QOS", "NodeOutputs"]
 
@@ -33,31 +33,6 @@ OUTPUT_QOS = QoSProfile(
     depth=10,
     durability=DurabilityPolicy.VOLATILE,
 )
-
-#: Report attribute -> (topic, message type, converter), for every report.
-_OUTPUTS: dict[str, tuple[str, type, Callable[[Any], Any]]] = {
-    "margin": ("flutter/margin", Float64, float64_message),
-    "critical_dynamic_pressure_pa": (
-        "flutter/critical_dynamic_pressure",
-        Float64,
-        float64_message,
-    ),
-    "frequencies_hz": ("flutter/frequencies", Float64MultiArray, frequencies_message),
-    "natural_frequencies_hz": (
-        "flutter/natural_frequencies",
-        Float64MultiArray,
-        frequencies_message,
-    ),
-}
-#: The robust margin's outputs, only with an ``uncertainty`` section (:mod:`.robust`).
-_ROBUST_OUTPUTS: dict[str, tuple[str, type, Callable[[Any], Any]]] = {
-    "margin_lower_bound": ("flutter/margin_lower_bound", Float64, float64_message),
-    "critical_dynamic_pressure_lower_bound_pa": (
-        "flutter/critical_dynamic_pressure_lower_bound",
-        Float64,
-        float64_message,
-    ),
-}
 
 
 class NodeOutputs:
@@ -88,11 +63,9 @@ class NodeOutputs:
         self._counts = counts
         self._diagnostic_name = diagnostic_name
         self._hardware_id = hardware_id
-        outputs = {**_OUTPUTS, **(_ROBUST_OUTPUTS if robust else {})}
-        self._publishers: dict[str, tuple[Publisher, Callable[[Any], Any]]] = {
-            attr: (self._publisher(node, msg_type, topic), convert)
-            for attr, (topic, msg_type, convert) in outputs.items()
-        }
+        self._publishers: list[tuple[Output, Publisher]] = [
+            (out, self._publisher(node, out.msg_type, out.topic)) for out in flutter_outputs(robust)
+        ]
         self._diagnostics = self._publisher(node, DiagnosticArray, "/diagnostics")
 
     @staticmethod
@@ -121,14 +94,14 @@ class NodeOutputs:
         if not report.outputs_publishable:
             self._counts["outputs_withheld"] += 1
             return
-        for attr, (pub, convert) in self._publishers.items():
+        for out, pub in self._publishers:
             try:
-                msg = convert(getattr(report, attr))
+                msg = out.message(report)
             except AdapterError:
                 self._counts["outputs_withheld"] += 1
                 continue
             pub.publish(msg)
-            if attr == "margin":
+            if out.attr == MARGIN_ATTR:
                 self._counts["margins_published"] += 1
 
     def publish_diagnostics(

@@ -7,6 +7,7 @@ on the newest inputs logged at or before the margin's log time.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import shutil
 from pathlib import Path
@@ -16,12 +17,21 @@ import pytest
 pytest.importorskip("rosbags")
 pytest.importorskip("rclpy")
 
+import rclpy  # noqa: E402
 from bag_util import read_bag, write_bag  # noqa: E402
+from rclpy.context import Context  # noqa: E402
+from ros_probe import new_domain_id  # noqa: E402
 
 from flutter_monitor.cli import main as cli_main  # noqa: E402
-from flutter_monitor.core.config import load_config  # noqa: E402
+from flutter_monitor.core.config import (  # noqa: E402
+    MeshConfig,
+    MonitorConfig,
+    UncertaintyConfig,
+    load_config,
+)
 from flutter_monitor.core.monitor import FlightCondition, FlutterMonitor  # noqa: E402
-from flutter_monitor.ros.bag import BagError, bag_main, evaluate_bag  # noqa: E402
+from flutter_monitor.ros.bag import BagError, bag_main, evaluate_bag, output_topics  # noqa: E402
+from flutter_monitor.ros.node import FlutterMonitorNode  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 GOLDEN = REPO / "tests" / "data" / "golden_flight"
@@ -335,3 +345,59 @@ def test_an_existing_output_is_neither_overwritten_nor_removed(tmp_path, capsys)
     assert bag_main(argv) == 2
     assert "exists already; not overwriting" in capsys.readouterr().err
     assert (out / "keep.txt").read_text() == "mine"
+
+
+def test_uncertainty_section_writes_the_lower_bounds_the_node_publishes(
+    tmp_path, config, monitor
+) -> None:
+    """With an ``uncertainty`` section the bag has the node's robust topics too, each
+    value the engine's lower bound on the newest inputs; the topics are the node's."""
+    unc = UncertaintyConfig(e1_cov=0.05, thickness_cov=0.02, ply_angle_sigma_deg=1.0)
+    panel = dataclasses.replace(config.panel, mesh=MeshConfig(8, 8), uncertainty=unc)
+    robust_config = MonitorConfig(panel, config.node)
+    robust = FlutterMonitor.from_config(panel)
+    recs = []
+    for k in range(4):
+        t = T0 + k * 50_000_000
+        recs += [
+            ("/dynamic_pressure", t, F64, 20e3 + 1e3 * k),
+            ("/mach", t + 20_000, F64, 2.0 + 0.05 * k),
+            ("/leading_edge_temperature", t + 40_000, TEMP, 20.0 + 2.0 * k),
+            ("/trailing_edge_temperature", t + 60_000, F64, 20.0 + 1.0 * k),
+        ]
+    bag = write_bag(tmp_path / "in", recs)
+    summary = evaluate_bag(bag, robust_config, tmp_path / "out", monitor=robust)
+    out = outputs(tmp_path / "out")
+    assert set(out) == set(output_topics(True))
+    margins = out["/flutter/margin"]
+    lower = out["/flutter/margin_lower_bound"]
+    q_lower = out["/flutter/critical_dynamic_pressure_lower_bound"]
+    assert len(margins) == len(lower) == len(q_lower) == 4 == summary.updates
+    for (t, m), (t_lb, lb), (t_q, qlb) in zip(margins, lower, q_lower, strict=True):
+        ref = robust.update(newest_inputs(recs, t))
+        assert ref.robust.available and math.isfinite(ref.margin_lower_bound)
+        assert t_lb == t_q == t
+        assert close(m.data, ref.margin)
+        assert close(lb.data, ref.margin_lower_bound)
+        assert close(qlb.data, ref.critical_dynamic_pressure_lower_bound_pa)
+        assert lb.data < m.data  # a lower bound, below the nominal margin
+    # Without the section: no robust topic (as the node).
+    evaluate_bag(bag, config, tmp_path / "plain", monitor=monitor)
+    assert set(outputs(tmp_path / "plain")) == set(output_topics(False))
+    assert not any(t.endswith("lower_bound") for t in output_topics(False))
+    # The node publishes exactly these flutter topics (the same table).
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=new_domain_id(50))
+    try:
+        for cfg, mon, want in (
+            (robust_config, robust, output_topics(True)),
+            (config, monitor, output_topics(False)),
+        ):
+            node = FlutterMonitorNode(cfg, monitor=mon, context=ctx)
+            try:
+                got = {p.topic_name for p in node.publishers} - {"/rosout", "/parameter_events"}
+                assert got == set(want)
+            finally:
+                node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)
