@@ -113,11 +113,13 @@ def test_two_namespaced_panels_in_one_process(context, panels, monitors, expecte
     plans = plan_panels(panels)
     assert [p.namespace for p in plans] == ["/panel_a", "/panel_b"]
     nodes = create_panel_nodes(plans, context=context, monitors=monitors)
-    ex = SingleThreadedExecutor(context=context)
-    for n in nodes:
-        ex.add_node(n)
-    probes = [Probe(context, name=f"probe_{p}", namespace=f"/panel_{p}", executor=ex) for p in "ab"]
+    probes: list[Probe] = []
     try:
+        ex = SingleThreadedExecutor(context=context)
+        for n in nodes:
+            ex.add_node(n)
+        for p in "ab":
+            probes.append(Probe(context, name=f"probe_{p}", namespace=f"/panel_{p}", executor=ex))
         for panel, node, probe in zip("ab", nodes, probes, strict=True):
             assert node.get_fully_qualified_name() == f"/panel_{panel}/flutter_monitor"
             subs, pubs = _topics(probe, node)
@@ -152,11 +154,12 @@ def test_namespace_remap_and_panel_id(monitors, expected) -> None:
     ctx = Context()
     args = ["--ros-args", "-r", "__ns:=/panel_7", "-p", "monitor.panel_id:=left_wing_7"]
     rclpy.init(context=ctx, args=args, domain_id=new_domain_id(30))
-    node = FlutterMonitorNode(load_config(CONFIG), monitor=monitors[0], context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
-    probe = Probe(ctx, namespace="/panel_7", executor=ex)
+    node = probe = None
     try:
+        node = FlutterMonitorNode(load_config(CONFIG), monitor=monitors[0], context=ctx)
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(node)
+        probe = Probe(ctx, namespace="/panel_7", executor=ex)
         assert node.get_fully_qualified_name() == "/panel_7/flutter_monitor"
         subs, pubs = _topics(probe, node)
         assert {f"/panel_7/{t}" for t in INPUTS} <= subs
@@ -168,8 +171,10 @@ def test_namespace_remap_and_panel_id(monitors, expected) -> None:
         d = _status(probe, "/panel_7/flutter_monitor: flutter margin", DiagnosticLevel.OK)
         assert d.hardware_id == "left_wing_7"
     finally:
-        probe.destroy()
-        node.destroy_node()
+        if probe is not None:
+            probe.destroy()
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown(context=ctx)
 
 
@@ -240,31 +245,36 @@ def test_cli_runs_several_panels_under_a_namespace(panels, expected) -> None:
         text=True,
     )
     ctx = Context()
-    rclpy.init(context=ctx, domain_id=domain)
-    ex = SingleThreadedExecutor(context=ctx)
-    probes = [
-        Probe(ctx, name=f"probe_{p}", namespace=f"/vehicle/panel_{p}", executor=ex) for p in "ab"
-    ]
-    try:
-        for probe in probes:
-            probe.wait_matched(timeout=120.0)
-        for probe, ref in zip(probes, expected, strict=True):
-            assert _feed_until_margin(probe, COND) == pytest.approx(ref, rel=1e-9)
-        d = _status(
-            probes[0], "/vehicle/panel_b/flutter_monitor: flutter margin", DiagnosticLevel.OK
-        )
-        assert d.hardware_id == "panel_b"
-        proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=30) == 0
+    probes: list[Probe] = []
+    try:  # the child process is killed whatever fails, even rclpy.init
+        rclpy.init(context=ctx, domain_id=domain)
+        try:
+            ex = SingleThreadedExecutor(context=ctx)
+            for p in "ab":
+                probes.append(
+                    Probe(ctx, name=f"probe_{p}", namespace=f"/vehicle/panel_{p}", executor=ex)
+                )
+            for probe in probes:
+                probe.wait_matched(timeout=120.0)
+            for probe, ref in zip(probes, expected, strict=True):
+                assert _feed_until_margin(probe, COND) == pytest.approx(ref, rel=1e-9)
+            d = _status(
+                probes[0], "/vehicle/panel_b/flutter_monitor: flutter margin", DiagnosticLevel.OK
+            )
+            assert d.hardware_id == "panel_b"
+            proc.send_signal(signal.SIGINT)
+            assert proc.wait(timeout=30) == 0
+        finally:
+            for p in probes:
+                p.destroy()
+            rclpy.try_shutdown(context=ctx)
     finally:
-        for p in probes:
-            p.destroy()
-        rclpy.try_shutdown(context=ctx)
         if proc.poll() is None:
             proc.kill()
             proc.wait(5)
         out = proc.stdout.read() if proc.stdout is not None else ""
-        proc.stdout.close()
+        if proc.stdout is not None:
+            proc.stdout.close()
     assert "Traceback" not in out, out
 
 

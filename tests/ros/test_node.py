@@ -74,24 +74,68 @@ def running(context, config, monitor) -> Iterator[tuple[FlutterMonitorNode, Prob
     node.destroy_node()
 
 
-def _feed_until_margin(probe: Probe, c: FlightCondition, timeout: float = 5.0) -> float:
-    """Publish ``c`` until a margin arrives that was sent after the first publish."""
-    n0 = len(probe.margins)
+def _idle(node: FlutterMonitorNode, probe: Probe) -> bool:
+    """The node has nothing left to do and the probe has every margin it published.
+
+    No deferred update (sync window or rate limit) is pending, so the inputs are open, and
+    every margin the node counted as published has reached the probe (which matched before
+    the first one), with the other outputs of the same updates (a publishable report has
+    all four finite): no output of an earlier input can land later.
+    """
+    n = node.counts["margins_published"]
+    return (
+        node._policy.deferred_due is None
+        and node._gate.is_open
+        and len(probe.margins) == len(probe.qcr) == len(probe.freqs) == len(probe.natural) == n
+    )
+
+
+def _publish_and_settle(
+    node: FlutterMonitorNode, probe: Probe, c: FlightCondition, timeout: float = 30.0
+) -> None:
+    """Publish ``c`` once, then spin until the node has taken each input and is idle.
+
+    Waits on the node's own state (it is in-process): each input's count of samples taken
+    went up since the publish, and :func:`_idle`. The inputs are best-effort, so a sample
+    that never arrives is published again (a lost sample never lands later).
+    """
+    inputs = node._policy.inputs
     end = time.monotonic() + timeout
     while time.monotonic() < end:
+        before = {name: inp.received for name, inp in inputs.items()}
         probe.publish(c.mach, c.dynamic_pressure_pa, c.t_leading_c, c.t_trailing_c)
-        if probe.spin_until(lambda: len(probe.margins) > n0, 0.2):
-            # Let any further outputs of the same update arrive.
-            probe.spin_for(0.05)
-            return probe.margins[-1][1]
-    raise AssertionError("no margin received")
+
+        def taken(before=before) -> bool:
+            return all(inp.received > before[name] for name, inp in inputs.items())
+
+        if probe.spin_until(lambda taken=taken: taken() and _idle(node, probe), 5.0):
+            return
+        if taken():  # every input taken, but the node is not idle yet: wait for that
+            assert probe.spin_until(lambda: _idle(node, probe), max(end - time.monotonic(), 0))
+            return
+    raise AssertionError(f"the node did not take and process {c} within {timeout} s")
+
+
+def _feed_until_margin(
+    node: FlutterMonitorNode, probe: Probe, c: FlightCondition, timeout: float = 30.0
+) -> float:
+    """Publish ``c`` and return the margin of the node's update on it.
+
+    :func:`_publish_and_settle`, then the newest margin, which came from ``c``: the node
+    took ``c``'s samples last and no update is left pending.
+    """
+    n0 = len(probe.margins)
+    _publish_and_settle(node, probe, c, timeout)
+    assert len(probe.margins) > n0, f"no margin received for {c}"
+    assert node.last_report is not None and node.last_report.condition == c
+    return probe.margins[-1][1]
 
 
 def test_margin_frequencies_and_ok(running, monitor) -> None:
     node, probe = running
     expected = monitor.update(GOOD)
     assert expected.status is Status.OK and expected.margin > 0.32
-    margin = _feed_until_margin(probe, GOOD)
+    margin = _feed_until_margin(node, probe, GOOD)
     assert margin == pytest.approx(expected.margin, rel=1e-9)
     assert probe.qcr[-1] == pytest.approx(expected.critical_dynamic_pressure_pa, rel=1e-9)
     for msgs, want in (
@@ -118,17 +162,17 @@ def test_stale_at_start_and_after_silence(running, monitor) -> None:
     probe.wait_level(DiagnosticLevel.STALE)  # nothing received yet
     res = node.set_parameters([Parameter("monitor.input_timeout_s", value=0.3)])
     assert res[0].successful, res[0].reason
-    _feed_until_margin(probe, GOOD)
+    _feed_until_margin(node, probe, GOOD)
     probe.wait_level(DiagnosticLevel.OK)
     t_stop = time.monotonic()
     n_margins = len(probe.margins)
     d = probe.wait_level(DiagnosticLevel.STALE, timeout=2.0, since=t_stop)
     assert d.t - t_stop < 0.3 + 0.25, "STALE not reported within input_timeout_s"
-    probe.spin_for(0.2)
+    assert probe.spin_until(lambda: _idle(node, probe), 30.0)
     assert len(probe.margins) == n_margins, "margin published from stale inputs"
     # A publisher that comes back: OK again.
     t_back = time.monotonic()
-    _feed_until_margin(probe, GOOD)
+    _feed_until_margin(node, probe, GOOD)
     probe.wait_level(DiagnosticLevel.OK, since=t_back)
 
 
@@ -139,7 +183,7 @@ def test_warn_below_threshold_and_low_mach(running, monitor) -> None:
     expected = monitor.update(near)
     assert expected.status is Status.OK and 0 < expected.margin < 0.32
     t0 = time.monotonic()
-    assert _feed_until_margin(probe, near) == pytest.approx(expected.margin, rel=1e-9)
+    assert _feed_until_margin(node, probe, near) == pytest.approx(expected.margin, rel=1e-9)
     d = probe.wait_level(DiagnosticLevel.WARN, since=t0)
     assert "below threshold" in d.message
 
@@ -147,10 +191,10 @@ def test_warn_below_threshold_and_low_mach(running, monitor) -> None:
     expected = monitor.update(low)
     assert expected.status is Status.WARN
     t1 = time.monotonic()
-    _feed_until_margin(probe, GOOD)
+    _feed_until_margin(node, probe, GOOD)
     probe.wait_level(DiagnosticLevel.OK, since=t1)
     t2 = time.monotonic()
-    assert _feed_until_margin(probe, low) == pytest.approx(expected.margin, rel=1e-9)
+    assert _feed_until_margin(node, probe, low) == pytest.approx(expected.margin, rel=1e-9)
     d = probe.wait_level(DiagnosticLevel.WARN, since=t2)
     assert "mach" in d.message.lower()
 
@@ -162,7 +206,7 @@ def test_error_when_flutter_predicted(running, monitor) -> None:
     expected = monitor.update(over)
     assert expected.status is Status.ERROR and expected.margin < 0
     t0 = time.monotonic()
-    assert _feed_until_margin(probe, over) == pytest.approx(expected.margin, rel=1e-9)
+    assert _feed_until_margin(node, probe, over) == pytest.approx(expected.margin, rel=1e-9)
     d = probe.wait_level(DiagnosticLevel.ERROR, since=t0)
     assert "flutter" in d.message
 
@@ -177,7 +221,7 @@ def test_error_when_flutter_predicted(running, monitor) -> None:
         (dataclasses.replace(GOOD, t_leading_c=-400.0), "t_leading_c"),
         (dataclasses.replace(GOOD, dynamic_pressure_pa=1e12), "dynamic_pressure"),
         (dataclasses.replace(GOOD, mach=math.nan), "mach"),
-        (dataclasses.replace(GOOD, t_leading_c=5000.0, t_trailing_c=5000.0), ""),
+        (dataclasses.replace(GOOD, t_leading_c=5000.0, t_trailing_c=5000.0), "extrapolated"),
     ],
     ids=[
         "nan_q",
@@ -192,7 +236,7 @@ def test_error_when_flutter_predicted(running, monitor) -> None:
 )
 def test_bad_input_no_margin_error_then_recovery(running, bad, word) -> None:
     node, probe = running
-    _feed_until_margin(probe, GOOD)
+    _feed_until_margin(node, probe, GOOD)
     probe.wait_level(DiagnosticLevel.OK)
     n = len(probe.margins)
     n_q = len(probe.qcr)
@@ -200,14 +244,13 @@ def test_bad_input_no_margin_error_then_recovery(running, bad, word) -> None:
     probe.publish(bad.mach, bad.dynamic_pressure_pa, bad.t_leading_c, bad.t_trailing_c)
     d = probe.wait_level(DiagnosticLevel.ERROR, since=t0)
     assert word in d.message
-    for _ in range(5):
-        probe.publish(bad.mach, bad.dynamic_pressure_pa, bad.t_leading_c, bad.t_trailing_c)
-        probe.spin_for(0.03)
-    probe.spin_for(0.1)
+    for _ in range(5):  # each taken by the node and processed, nothing left pending
+        _publish_and_settle(node, probe, bad)
     assert len(probe.margins) == n, "a margin was published from invalid input"
+    assert node.counts["margins_published"] == n
     assert len(probe.qcr) == n_q
     t1 = time.monotonic()
-    _feed_until_margin(probe, GOOD)
+    _feed_until_margin(node, probe, GOOD)
     probe.wait_level(DiagnosticLevel.OK, since=t1)
 
 
@@ -229,7 +272,7 @@ def test_temperature_messages_and_best_effort_publisher(context, config, monitor
     )
     try:
         expected = monitor.update(GOOD)
-        assert _feed_until_margin(probe, GOOD) == pytest.approx(expected.margin, rel=1e-9)
+        assert _feed_until_margin(node, probe, GOOD) == pytest.approx(expected.margin, rel=1e-9)
         d = probe.wait_level(DiagnosticLevel.OK)
         assert float(d.values["leading_edge_temperature_c"]) == GOOD.t_leading_c
     finally:
@@ -248,7 +291,7 @@ def test_no_flutter_below_search_limit_is_a_valid_lower_bound(context, config) -
     assert expected.valid and not expected.flutter_found
     node, probe = _start(context, cfg, monitor)
     try:
-        assert _feed_until_margin(probe, GOOD) == pytest.approx(expected.margin, rel=1e-9)
+        assert _feed_until_margin(node, probe, GOOD) == pytest.approx(expected.margin, rel=1e-9)
         assert probe.spin_until(lambda: probe.qcr)
         assert probe.qcr[-1] == pytest.approx(expected.critical_dynamic_pressure_pa, rel=1e-9)
         d = probe.wait_level(DiagnosticLevel.OK)
@@ -280,7 +323,7 @@ def test_rejected_parameters_leave_state_untouched(running) -> None:
     assert node.get_parameter("plate.length_m").value == 0.3
     assert node._ncfg.max_update_rate_hz == before
     # An accepted change takes effect at once: a huge threshold turns OK into WARN.
-    _feed_until_margin(probe, GOOD)
+    _feed_until_margin(node, probe, GOOD)
     probe.wait_level(DiagnosticLevel.OK)
     t0 = time.monotonic()
     res = node.set_parameters([Parameter("monitor.margin_warn_threshold", value=900.0)])[0]
@@ -322,8 +365,7 @@ def test_rate_limit_coalesces_to_newest(running, monitor) -> None:
     node, probe = running
     res = node.set_parameters([Parameter("monitor.max_update_rate_hz", value=20.0)])[0]
     assert res.successful
-    _feed_until_margin(probe, GOOD)
-    probe.spin_for(0.1)
+    _feed_until_margin(node, probe, GOOD)
     n0 = len(probe.margins)
     taken0 = node.counts["inputs_received"]
     deferred0 = node.counts["rate_deferrals"]
@@ -333,11 +375,20 @@ def test_rate_limit_coalesces_to_newest(running, monitor) -> None:
         last = dataclasses.replace(GOOD, dynamic_pressure_pa=30e3 + 50.0 * k)
         probe.publish(last.mach, last.dynamic_pressure_pa, last.t_leading_c, last.t_trailing_c)
         probe.spin_for(0.005)
+    # The node takes the newest values and runs the deferred update on them, whenever
+    # the machine gets to it.
+    assert probe.spin_until(
+        lambda: (
+            node._policy.inputs["dynamic_pressure"].value == last.dynamic_pressure_pa
+            and _idle(node, probe)
+        ),
+        30.0,
+    ), "the deferred update on the newest inputs did not come"
+    assert node.last_report is not None and node.last_report.condition == last
     elapsed = time.monotonic() - t0
-    probe.spin_for(0.2)
     n = len(probe.margins) - n0
     # Token bucket: at most rate * time + burst (2) updates.
-    assert n <= 20.0 * (elapsed + 0.2) + 2, f"{n} updates in {elapsed:.2f} s at a 20 Hz limit"
+    assert n <= 20.0 * elapsed + 2, f"{n} updates in {elapsed:.2f} s at a 20 Hz limit"
     # However slow the machine, the deferred update comes, and works on the newest values
     # (the rates themselves are the benchmark's; the policy's timing is tested on a fake
     # clock in test_update_policy.py).
@@ -361,18 +412,23 @@ def test_rate_limit_runs_on_steady_time_with_sim_time_and_no_clock(
     try:
         res = node.set_parameters([Parameter("monitor.max_update_rate_hz", value=20.0)])[0]
         assert res.successful
-        _feed_until_margin(probe, GOOD)
+        _feed_until_margin(node, probe, GOOD)
         n0 = len(probe.margins)
         for k in range(200):  # ~1 s of 200 Hz input: rate-limited, inputs closed
             q = 30e3 + 50.0 * k
             probe.publish(GOOD.mach, q, GOOD.t_leading_c, GOOD.t_trailing_c)
             probe.spin_for(0.005)
-        probe.spin_for(0.2)
+        # Until the node has taken the last samples and run the deferred update on them
+        # (steady timers), however late: the last margin is then the final q's.
+        newest = dataclasses.replace(GOOD, dynamic_pressure_pa=q)
+        assert probe.spin_until(
+            lambda: node._policy.inputs["dynamic_pressure"].value == q and _idle(node, probe),
+            30.0,
+        ), "the deferred update on the newest inputs did not come"
+        assert node.last_report is not None and node.last_report.condition == newest
         n = len(probe.margins) - n0
         assert n >= 1  # the deferred updates come (rates: see test_update_policy.py)
-        assert probe.margins[-1][1] == pytest.approx(
-            monitor.update(dataclasses.replace(GOOD, dynamic_pressure_pa=q)).margin, rel=1e-9
-        )
+        assert probe.margins[-1][1] == pytest.approx(monitor.update(newest).margin, rel=1e-9)
     finally:
         probe.destroy()
         node.destroy_node()
@@ -389,17 +445,21 @@ def test_lowering_the_timeout_while_rate_limited_gives_no_false_stale(running) -
         ]
     )
     assert all(r.successful for r in ok)
-    _feed_until_margin(probe, GOOD)
-    t_change = None
-    for k in range(80):  # 100 Hz input for 0.8 s: rate-limited at 1 Hz, inputs closed
+    _feed_until_margin(node, probe, GOOD)
+
+    def step() -> None:  # 100 Hz input, rate-limited at 1 Hz
         probe.publish(GOOD.mach, GOOD.dynamic_pressure_pa, GOOD.t_leading_c, GOOD.t_trailing_c)
         probe.spin_for(0.01)
-        if k == 20:
-            assert not node._gate.is_open, "the inputs should be closed while rate-limited"
-            res = node.set_parameters([Parameter("monitor.input_timeout_s", value=0.2)])[0]
-            assert res.successful
-            t_change = time.monotonic()
-    assert t_change is not None
+
+    end = time.monotonic() + 30.0
+    while node._gate.is_open:  # until the node closes its inputs to wait for a token
+        assert time.monotonic() < end, "the inputs should be closed while rate-limited"
+        step()
+    res = node.set_parameters([Parameter("monitor.input_timeout_s", value=0.2)])[0]
+    assert res.successful
+    t_change = time.monotonic()
+    for _ in range(60):  # 0.6 s more, three times the new timeout
+        step()
     stale = [d for d in probe.diags if d.t >= t_change and d.level == DiagnosticLevel.STALE]
     assert not stale, stale[0].message
 
@@ -408,7 +468,7 @@ def test_lowering_the_timeout_while_rate_limited_gives_no_false_stale(running) -
 def test_one_input_at_a_time_updates_within_a_period(running, monitor) -> None:
     """Inputs at different rates: a lone new value is used after at most one rate period."""
     node, probe = running
-    _feed_until_margin(probe, GOOD)
+    _feed_until_margin(node, probe, GOOD)
     for k in range(5):
         c = dataclasses.replace(GOOD, dynamic_pressure_pa=45e3 + 1e3 * k)
         n = len(probe.margins)
@@ -421,16 +481,15 @@ def test_one_input_at_a_time_updates_within_a_period(running, monitor) -> None:
 
 def test_same_inputs_same_outputs_whatever_the_history(running, monitor) -> None:
     node, probe = running
-    first = _feed_until_margin(probe, GOOD)
+    first = _feed_until_margin(node, probe, GOOD)
     for c in (
         dataclasses.replace(GOOD, mach=4.5, t_leading_c=170.0),
         dataclasses.replace(GOOD, mach=0.5),
         dataclasses.replace(GOOD, dynamic_pressure_pa=math.nan),
         dataclasses.replace(GOOD, mach=1.7, dynamic_pressure_pa=900e3),
     ):
-        probe.publish(c.mach, c.dynamic_pressure_pa, c.t_leading_c, c.t_trailing_c)
-        probe.spin_for(0.05)
-    assert _feed_until_margin(probe, GOOD) == first
+        _publish_and_settle(node, probe, c)  # taken and processed: no late margin
+    assert _feed_until_margin(node, probe, GOOD) == first
 
 
 def test_integer_overrides_for_doubles_are_accepted(context, config, monitor) -> None:
@@ -491,7 +550,7 @@ def test_full_order_solver_option(context, config) -> None:
     try:
         assert node.monitor.solver == "full" and node.monitor.reduced is None
         assert node.get_parameter("monitor.solver").value == "full"
-        assert _feed_until_margin(probe, GOOD, timeout=30.0) == pytest.approx(
+        assert _feed_until_margin(node, probe, GOOD, timeout=30.0) == pytest.approx(
             expected.margin, rel=1e-9
         )
     finally:

@@ -102,14 +102,18 @@ def graph() -> Iterator[tuple[subprocess.Popen, Probe]]:
     domain = new_domain_id(40)
     proc = _spawn(domain, "--ros-args", "--params-file", str(CONFIG))
     ctx = Context()
-    rclpy.init(context=ctx, domain_id=domain)
-    probe = Probe(ctx)
-    try:
-        probe.wait_matched(timeout=30.0)
-        yield proc, probe
+    probe = None
+    try:  # the child process is killed whatever fails, even rclpy.init
+        rclpy.init(context=ctx, domain_id=domain)
+        try:
+            probe = Probe(ctx)
+            probe.wait_matched(timeout=30.0)
+            yield proc, probe
+        finally:
+            if probe is not None:
+                probe.destroy()
+            rclpy.try_shutdown(context=ctx)
     finally:
-        probe.destroy()
-        rclpy.try_shutdown(context=ctx)
         if proc.poll() is None:
             proc.kill()
             proc.wait(5)
