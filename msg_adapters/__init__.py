@@ -24,7 +24,6 @@ from .outputs import (
     frequencies_message,
     key_values,
     level_of_status,
-    report_values,
 )
 
 __all__ = [
@@ -40,6 +39,21 @@ __all__ = [
     "input_to_value",
     "key_values",
     "level_of_status",
-    "report_values",
     "temperature_to_celsius",
 ]
+
+
+def __getattr__(name: str) -> object:
+    """Keep ``msg_adapters.report_values`` importable (moved to the core, deprecated)."""
+    if name == "report_values":
+        import warnings
+
+        from flutter_monitor.core.report_values import report_values
+
+        warnings.warn(
+            "msg_adapters.report_values moved to flutter_monitor.core.report_values",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return report_values
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -15,8 +15,6 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 
-from flutter_monitor.core.input_names import INPUT_NAMES
-
 from .inputs import AdapterError
 
 __all__ = [
@@ -27,7 +25,6 @@ __all__ = [
     "frequencies_message",
     "key_values",
     "level_of_status",
-    "report_values",
 ]
 
 
@@ -92,62 +89,6 @@ def _fmt(v: Any) -> str:
 def key_values(values: Mapping[str, Any]) -> list[KeyValue]:
     """``KeyValue`` list; floats are written with ``repr`` (round-trip exact)."""
     return [KeyValue(key=str(k), value=_fmt(v)) for k, v in values.items()]
-
-
-def report_values(report: Any) -> dict[str, Any]:
-    """Build the diagnostic key/values of a :class:`~flutter_monitor.core.monitor.MonitorReport`.
-
-    Units are in the key names: Pa, °C (``_c``), s, Hz.
-    """
-    c = report.condition
-    modes = report.coalescing_modes
-    waves = report.coalescing_half_waves
-    cert = report.certificate
-    out = {
-        **{i.diagnostic_key: getattr(c, i.field) for i in INPUT_NAMES},
-        "status": report.status.value,
-        "lambda": report.lambda_now,
-        "lambda_cr": report.lambda_cr,
-        "critical_dynamic_pressure_pa": report.critical_dynamic_pressure_pa,
-        "margin": report.margin,
-        "eas_margin": report.eas_margin,
-        "flutter_found": report.flutter_found,
-        "coalescing_modes": "none" if modes is None else f"{modes[0]}-{modes[1]}",
-        "coalescing_half_waves": (
-            "none" if waves is None else " ".join(f"({m},{n})" for m, n in waves)
-        ),
-        "search_certified": report.search_certified,
-        "thermal_buckling_factor": report.thermal_buckling_factor,
-        "extrapolated": report.extrapolated,
-        "compute_time_s": report.compute_time_s,
-    }
-    rb = getattr(report, "robust", None)
-    if rb is not None:
-        out["critical_dynamic_pressure_lower_bound_pa"] = (
-            report.critical_dynamic_pressure_lower_bound_pa
-        )
-        out["margin_lower_bound"] = report.margin_lower_bound
-        out["lower_bound_available"] = rb.available
-        if not rb.available:
-            out["lower_bound_reason"] = rb.reason
-        if getattr(rb, "note", ""):
-            out["lower_bound_note"] = rb.note
-        out["lower_bound_sigma_rel"] = rb.sigma_rel
-        out["lower_bound_linear_pa"] = rb.q_linear_pa
-        out["lower_bound_design_point_pa"] = rb.q_design_pa
-        out["lower_bound_mode_switch"] = rb.mode_switch
-        for name, v in zip(rb.names, rb.sensitivities, strict=True):
-            out[f"sensitivity.dlnq_cr_d_{name}"] = float(v)
-    if cert is not None:
-        out.update(
-            {
-                "certified_lambda_rel_error": cert.lambda_rel_error,
-                "certified_frequency_rel_error": cert.frequency_rel_error,
-                "certified_envelope_c": (cert.envelope.t_min_c, cert.envelope.t_max_c),
-                "certified_gradient_max_c": cert.envelope.gradient_max_c,
-            }
-        )
-    return out
 
 
 def diagnostic_status(

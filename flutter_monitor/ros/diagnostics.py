@@ -17,11 +17,12 @@ from typing import Any, Protocol
 
 from diagnostic_msgs.msg import DiagnosticArray
 
-from msg_adapters import DiagnosticLevel, diagnostic_array, diagnostic_status, report_values
+from msg_adapters import DiagnosticLevel, diagnostic_array, diagnostic_status
 
 from ..core.config import NodeConfig, PanelConfig
 from ..core.input_names import INPUT_NAMES
 from ..core.monitor import MonitorReport
+from ..core.report_values import report_values
 from .health import assess
 
 __all__ = [
@@ -121,7 +122,8 @@ def diagnostic_values(
     Parameters
     ----------
     report : MonitorReport or None
-        The last report; its values (:func:`msg_adapters.report_values`) come first.
+        The last report; its values (:func:`~flutter_monitor.core.report_values.report_values`)
+        come first.
     inputs : Mapping[str, InputView]
         Input name -> its latest state (``value``, ``error``, ``stamp`` [s]).
     ncfg : NodeConfig

@@ -170,11 +170,19 @@ def _validation_allows(name: str) -> bool:
 
 
 def _adapters_allow(name: str) -> bool:
-    """msg_adapters: the standard library, message packages, itself, core's input names."""
+    """msg_adapters: the standard library, message packages, itself, core's input names.
+
+    (And, lazily, ``core.report_values`` behind the deprecated ``msg_adapters.report_values``.)
+    """
     return (
         _is_stdlib(name)
         or _is_message_package(name)
-        or _under(name, "msg_adapters", "flutter_monitor.core.input_names")
+        or _under(
+            name,
+            "msg_adapters",
+            "flutter_monitor.core.input_names",
+            "flutter_monitor.core.report_values",
+        )
     )
 
 

@@ -32,6 +32,7 @@ from flutter_monitor.core.config import (
 from flutter_monitor.core.envelope import modulus_limits
 from flutter_monitor.core.materials import PlyMaterial
 from flutter_monitor.core.reduced import CertificationError
+from flutter_monitor.core.report_values import report_values
 from flutter_monitor.core.thermal import LinearField
 
 #: Random panels compared online against full (the issue asks for at least 40).
@@ -69,7 +70,6 @@ def test_certificate_is_reported(default_panel):
     assert cert.lambda_rel_error <= 1e-3 and cert.frequency_rel_error <= 1e-5
     rep = mon.update(FlightCondition(3.0, 4e4, 180.0, 90.0))
     assert rep.certificate is cert and rep.search_certified
-    report_values = pytest.importorskip("msg_adapters.outputs").report_values
     values = report_values(rep)
     assert values["certified_lambda_rel_error"] == cert.lambda_rel_error
     assert values["certified_frequency_rel_error"] == cert.frequency_rel_error

@@ -30,6 +30,7 @@ from flutter_monitor.core.model import PanelModel
 from flutter_monitor.core.monitor import FlightCondition, FlutterMonitor, Status
 from flutter_monitor.core.montecarlo import full_q_cr, monte_carlo, perturbed_config
 from flutter_monitor.core.reduced import CertificationError
+from flutter_monitor.core.report_values import report_values
 from flutter_monitor.core.thermal import LinearField
 from flutter_monitor.ros.health import Level, assess
 from flutter_monitor.validation.robust_report import SCATTER  # the documented case's scatter
@@ -204,8 +205,6 @@ def test_a_looser_certification_is_noted_not_hidden() -> None:
     assert "only as accurate as the certification" in rb.note and "0.001" in rb.note
     assert f"robust lower bound: {rb.note}" in r.reasons
     assert r.status is Status.OK  # a note: the bound stands
-    report_values = pytest.importorskip("msg_adapters.outputs").report_values
-
     assert report_values(r)["lower_bound_note"] == rb.note
 
 
@@ -283,8 +282,6 @@ def test_bound_is_first_order_and_in_the_report() -> None:
     assert r.margin_lower_bound == pytest.approx(
         r.critical_dynamic_pressure_lower_bound_pa / Q_PA - 1, rel=1e-12
     )
-    report_values = pytest.importorskip("msg_adapters.outputs").report_values
-
     vals = report_values(r)
     assert vals["margin_lower_bound"] == r.margin_lower_bound
     assert vals["sensitivity.dlnq_cr_d_thickness"] == rb.sensitivities[4]

@@ -16,6 +16,7 @@ from sensor_msgs.msg import Temperature  # noqa: E402
 from std_msgs.msg import Float64, Float64MultiArray, String  # noqa: E402
 
 from flutter_monitor.core.monitor import FlightCondition, MonitorReport, Status  # noqa: E402
+from flutter_monitor.core.report_values import report_values  # noqa: E402
 from msg_adapters import (  # noqa: E402
     INPUT_TYPES,
     AdapterError,
@@ -29,7 +30,6 @@ from msg_adapters import (  # noqa: E402
     input_to_value,
     key_values,
     level_of_status,
-    report_values,
     temperature_to_celsius,
 )
 
@@ -184,3 +184,11 @@ def test_report_values_without_coalescence() -> None:
     values = report_values(_report(coalescing_modes=None, flutter_found=False))
     assert values["coalescing_modes"] == "none"
     assert {k.key: k.value for k in key_values(values)}["flutter_found"] == "false"
+
+
+def test_report_values_old_path_still_imports_with_a_warning() -> None:
+    import msg_adapters
+
+    with pytest.warns(DeprecationWarning, match="flutter_monitor.core.report_values"):
+        old = msg_adapters.report_values
+    assert old is report_values

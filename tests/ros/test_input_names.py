@@ -56,8 +56,8 @@ def test_the_policy_builds_the_condition_from_the_inputs() -> None:
 
 def test_the_diagnostic_keys_carry_the_condition() -> None:
     pytest.importorskip("diagnostic_msgs")
+    from flutter_monitor.core.report_values import report_values
     from flutter_monitor.ros.diagnostics import diagnostic_values
-    from msg_adapters import report_values
 
     report = MonitorReport(Status.OK, (), COND, margin=0.5)
     values = report_values(report)
