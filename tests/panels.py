@@ -24,3 +24,26 @@ def variant(cfg: PanelConfig, *, n: int | None = None, **plate) -> PanelConfig:
     if n is not None:
         out = replace(out, mesh=MeshConfig(n, n))
     return out
+
+
+def aluminium_params(thermal: dict) -> dict:
+    """Configuration mapping of a 4 x 4 aluminium-like panel with the ``thermal`` section."""
+    return {
+        "plate": {
+            "length_m": 0.3,
+            "width_m": 0.3,
+            "thickness_m": 0.003,
+            "boundary": "SSSS",
+            "layup_deg": [0.0],
+        },
+        "material": {
+            "temperatures_c": [20.0, 180.0],
+            "e1_pa": [70e9, 60e9],
+            "e2_pa": [70e9, 60e9],
+            "g12_pa": [27e9, 23e9],
+            "nu12": [0.3, 0.3],
+            "density_kg_m3": 2700.0,
+        },
+        "mesh": {"nx": 4, "ny": 4},
+        "thermal": thermal,
+    }

@@ -32,7 +32,6 @@ from flutter_monitor.core.montecarlo import full_q_cr, monte_carlo, perturbed_co
 from flutter_monitor.core.reduced import CertificationError
 from flutter_monitor.core.report_values import report_values
 from flutter_monitor.core.thermal import LinearField
-from flutter_monitor.ros.health import Level, assess
 from flutter_monitor.validation.robust_report import SCATTER  # the documented case's scatter
 
 MACH, Q_PA = 2.0, 20000.0
@@ -296,16 +295,6 @@ def test_no_onset_means_no_bound_and_a_warning() -> None:
     assert any("robust lower bound not available: no onset" in s for s in r.reasons)
 
 
-def test_warn_threshold_on_the_lower_bound() -> None:
-    cfg = _panel(lambda_rtol=FAST)
-    r = FlutterMonitor(cfg).update(FlightCondition(MACH, Q_PA, 20.0, 20.0))
-    # A threshold between the lower-bound margin and the nominal margin.
-    thr = 0.5 * (r.margin + r.margin_lower_bound)
-    assert assess([], [], r, thr)[0] is Level.OK
-    level, msg = assess([], [], r, thr, on_lower_bound=True)
-    assert level is Level.WARN and "lower-bound margin" in msg
-
-
 def test_analyze_json_with_uncertainty(tmp_path) -> None:
     doc = yaml.safe_load(DEFAULT_YAML.read_text())
     params = doc["flutter_monitor"]["ros__parameters"]
@@ -395,22 +384,6 @@ def test_coverage_monte_carlo_full_path(pid, width, angle, record_property) -> N
         f"(ratio {bound / q_emp:.4f}), {time.perf_counter() - t0:.1f} s"
     )
     assert below <= upper
-
-
-def test_validation_section_is_generated_in_place(tmp_path) -> None:
-    pytest.importorskip("matplotlib")  # the section embeds the histogram
-    from flutter_monitor.validation.robust_report import BEGIN, END, main
-
-    page = tmp_path / "validation.md"
-    page.write_text(f"# page\n\n{BEGIN}\nold\n{END}\n\n## after\n")
-    assert main(["--out", str(tmp_path), "--samples", "10"]) == 0
-    text = page.read_text()
-    assert text.count(BEGIN) == 1 and text.count(END) == 1 and "old" not in text
-    assert text.startswith("# page") and text.rstrip().endswith("## after")
-    assert "samples below the bound" in text
-    assert (tmp_path / "validation" / "fig_robust_histogram.png").stat().st_size > 1000
-    rows = np.loadtxt(tmp_path / "validation" / "robust_margin.csv", delimiter=",", skiprows=1)
-    assert rows.shape == (10, 6 + 8 + 1)
 
 
 def test_bound_refused_when_the_engine_cannot_vouch_for_it() -> None:

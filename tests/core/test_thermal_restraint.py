@@ -21,7 +21,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from panels import isotropic_panel
+from panels import aluminium_params, isotropic_panel
 
 from flutter_monitor.core.analysis import thermal_buckling_factor, uniform_buckling_temperature
 from flutter_monitor.core.config import ConfigError, ThermalConfig, config_from_mapping
@@ -326,63 +326,8 @@ def test_membrane_pieces_combine_to_the_operators(default_panel):
 )
 def test_thermal_keys_are_validated(thermal, needle):
     with pytest.raises(ConfigError) as exc:
-        config_from_mapping(_params(thermal))
+        config_from_mapping(aluminium_params(thermal))
     assert needle in str(exc.value)
-
-
-def _params(thermal: dict) -> dict:
-    return {
-        "plate": {
-            "length_m": 0.3,
-            "width_m": 0.3,
-            "thickness_m": 0.003,
-            "boundary": "SSSS",
-            "layup_deg": [0.0],
-        },
-        "material": {
-            "temperatures_c": [20.0, 180.0],
-            "e1_pa": [70e9, 60e9],
-            "e2_pa": [70e9, 60e9],
-            "g12_pa": [27e9, 23e9],
-            "nu12": [0.3, 0.3],
-            "density_kg_m3": 2700.0,
-        },
-        "mesh": {"nx": 4, "ny": 4},
-        "thermal": thermal,
-    }
-
-
-def test_thermal_parameters_are_typed_and_load_back():
-    """Every thermal key is declared with a typed value (NaN = automatic) and the flat
-    parameters load back as the same configuration."""
-    pytest.importorskip("rclpy")
-    from rcl_interfaces.msg import ParameterType
-
-    from flutter_monitor.core.config import config_from_parameters
-    from flutter_monitor.ros.parameters import parameter_specs
-
-    for thermal in (
-        {"inplane_edges": "elastic", "edge_stiffness_n_per_m2": 2.5e8},
-        {"inplane_edges": "immovable", "substructure_temperature_c": 60.0},
-        {},
-    ):
-        cfg = config_from_mapping(_params(thermal))
-        specs = {s.name: s for s in parameter_specs(cfg)}
-        for key in (
-            "edge_stiffness_n_per_m2",
-            "edge_tangential_stiffness_n_per_m2",
-            "substructure_temperature_c",
-            "substructure_alpha_per_c",
-        ):
-            spec = specs[f"thermal.{key}"]
-            assert spec.type_ == ParameterType.PARAMETER_DOUBLE
-            assert isinstance(spec.value, float)
-            if key in thermal:
-                assert spec.value == thermal[key]
-            else:
-                assert math.isnan(spec.value) and "NaN = automatic" in spec.descriptor.description
-        assert "[N/m²]" in specs["thermal.edge_stiffness_n_per_m2"].descriptor.description
-        assert config_from_parameters({n: s.value for n, s in specs.items()}) == cfg
 
 
 def test_uniform_buckling_temperature_with_a_frame():

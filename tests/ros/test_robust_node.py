@@ -28,6 +28,7 @@ from flutter_monitor.core.config import (  # noqa: E402
     load_config,
 )
 from flutter_monitor.core.monitor import FlightCondition, FlutterMonitor, Status  # noqa: E402
+from flutter_monitor.ros.health import Level, assess  # noqa: E402
 from flutter_monitor.ros.node import FlutterMonitorNode  # noqa: E402
 from msg_adapters import DiagnosticLevel  # noqa: E402
 
@@ -150,3 +151,13 @@ def test_no_lower_bound_topics_without_the_section(context) -> None:
         assert not any(n.endswith("lower_bound") for n in names), names
     finally:
         node.destroy_node()
+
+
+def test_warn_threshold_on_the_lower_bound() -> None:
+    """The health rule alone: a threshold between the two margins warns on the bound only."""
+    r = _monitor(True).update(COND)
+    thr = 0.5 * (r.margin + r.margin_lower_bound)
+    assert r.margin_lower_bound < thr < r.margin
+    assert assess([], [], r, thr)[0] is Level.OK
+    level, msg = assess([], [], r, thr, on_lower_bound=True)
+    assert level is Level.WARN and "lower-bound margin" in msg
