@@ -26,6 +26,10 @@ INPUTS = ("mach", "dynamic_pressure", "leading_edge_temperature", "trailing_edge
 _counter = itertools.count()
 
 
+#: Largest domain id Fast DDS accepts (its port numbers overflow beyond).
+MAX_DOMAIN_ID = 232
+
+
 def new_domain_id(base_offset: int) -> int:
     """A ROS domain id of its own for one test: env ``ROS_DOMAIN_ID`` (default 42) + offset.
 
@@ -37,6 +41,11 @@ def new_domain_id(base_offset: int) -> int:
     if span:
         lo, _, hi = span.partition("-")
         first, last = int(lo), int(hi or lo)
+        if not 0 <= first <= last <= MAX_DOMAIN_ID:
+            raise ValueError(
+                f"ROS_TEST_DOMAIN_IDS={span!r}: allowed: LO-HI with 0 <= LO <= HI <= "
+                f"{MAX_DOMAIN_ID} (Fast DDS refuses larger domain ids)"
+            )
         return first + (base_offset + k) % (last - first + 1)
     base = int(os.environ.get("ROS_DOMAIN_ID", "42"))
     return (base + base_offset + k) % 100 + 1
