@@ -23,8 +23,10 @@ $(VENV)/.installed: pyproject.toml setup.py setup.cfg package.xml
 	$(PY) -m pip install -e '.[$(EXTRAS)]'
 	touch $@
 
+# One BLAS thread per test process: the test problems are small, and on a loaded machine
+# (or beside other runs) OpenBLAS's spinning threads only burn the cores.
 test: $(VENV)/.installed
-	$(ROS_ENV) $(PY) -m pytest -q $(PYTEST_ARGS)
+	OPENBLAS_NUM_THREADS=1 $(ROS_ENV) $(PY) -m pytest -q $(PYTEST_ARGS)
 
 run: $(VENV)/.installed
 	$(ROS_ENV) $(VENV)/bin/flutter-monitor run --config config/demo_panel.yaml
