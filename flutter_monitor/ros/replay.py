@@ -339,6 +339,15 @@ def run_main(argv: list[str] | None = None) -> int:
             replayer.caught_up or time.monotonic() > replayer.finished_at + 10.0
         ):
             ex.spin_once(timeout_sec=0.05)
+        # The recorder's callbacks for the last margins may still be queued behind the
+        # replayer's, which ended the loop above: take them (at most 10 s more).
+        until = time.monotonic() + 10.0
+        while (
+            recorder is not None
+            and recorder.counts["/flutter/margin"] < node.counts["margins_published"]
+            and time.monotonic() < until
+        ):
+            ex.spin_once(timeout_sec=0.05)
     except (KeyboardInterrupt, ExternalShutdownException):
         interrupted = True
     except ConfigError as exc:
