@@ -175,8 +175,9 @@ class _Sample:
     ``mu`` ``(n,)`` eigenvalues, the disc centres at ``h = 0``; ``b`` ``(n, n)``
     ``X^-1 A_hat X``; ``nu`` round-off radius; ``a`` ``(n,)`` first-order and ``g``
     ``(n,)`` second-order radius rates; ``h_e`` the largest ``|h|`` of the expansion;
-    ``reach`` the certified ``|h|`` and ``limiting`` the disc that sets it
-    (:func:`_safe_reaches`).
+    ``reach`` the certified ``|h|`` and ``limiting`` the disc that sets it; ``h12``
+    ``(n,)`` and ``h3m`` ``(n, n)`` the per-disc and pairwise reaches of
+    :func:`_disc_parts` (:func:`_safe_reaches` combines them).
     """
 
     lam: float
@@ -187,7 +188,9 @@ class _Sample:
     g: NDArray
     h_e: float
     reach: float
-    limiting: int = -1
+    limiting: int
+    h12: NDArray
+    h3m: NDArray
 
     def discs(self, h: float) -> tuple[NDArray, NDArray]:
         """Centres and radii of the discs at ``lambda = lam + h``."""
@@ -279,9 +282,53 @@ def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) 
     g = f_rows + f_rows.max() / 3.0
     e_norm = float(np.abs(e).sum(axis=1).max())
     h_e = _NEUMANN / e_norm if e_norm > 0.0 else math.inf
-    safe = _disc_reaches(mu, bd, nu, a_near, g, tol, kmax)
+    h12, h3m = _disc_parts(mu, bd, nu, a_near, g, tol, kmax)
+    safe = _combine(mu, h12, h3m)
     worst = int(safe.argmin())
-    return _Sample(lam, mu, b, nu, a_near, g, h_e, min(h_e, float(safe[worst])), worst)
+    return _Sample(lam, mu, b, nu, a_near, g, h_e, min(h_e, float(safe[worst])), worst, h12, h3m)
+
+
+def _disc_parts(
+    c: NDArray, bdiag: NDArray, nu: float, a: NDArray, g: NDArray, tol: float, kmax: float
+) -> tuple[NDArray, NDArray]:
+    """Compute the safe reaches of each disc alone and of each pair of discs.
+
+    Centres ``c``, centre rates ``bdiag``, radius rates ``a`` and ``g``, all ``(n,)``,
+    round-off radius ``nu``. Returns ``h12`` ``(n,)``, the largest ``|h|`` over which a
+    disc lies beyond the window or cannot hold a significant eigenvalue
+    (:func:`_safe_reaches` (1), (2)), and ``h3m`` ``(n, n)``, over which two discs stay
+    disjoint (``inf`` on the diagonal).
+    """
+    bd = np.abs(bdiag)
+    h1 = _quad_reach(g, bd + a, c.real - (kmax + nu))
+    k2 = 1.0 + tol
+    h2 = _quad_reach(k2 * g, k2 * (a + bd), tol * np.abs(c) - np.abs(c.imag) - k2 * nu)
+    h3m = _quad_reach(
+        g[:, None] + g[None, :],
+        np.abs(bdiag[:, None] - bdiag[None, :]) + (a[:, None] + a[None, :]),
+        np.abs(c[:, None] - c[None, :]) - 2.0 * nu,
+    )
+    h3m.flat[:: c.size + 1] = np.inf
+    return np.maximum(h1, h2), h3m
+
+
+def _combine(c: NDArray, h12: NDArray, h3m: NDArray, exempt: NDArray | None = None) -> NDArray:
+    """Combine the parts of :func:`_disc_parts` into the safe reach of each disc, ``(n,)``.
+
+    A real-centred disc is also safe while it is disjoint from all others; the discs of
+    ``exempt`` (indices) need only stay disjoint from the others.
+    """
+    if exempt is not None:
+        h3m = h3m.copy()
+        h3m[exempt[:, None], exempt[None, :]] = np.inf
+    iso = h3m.min(axis=1)
+    if exempt is None:
+        if c.dtype.kind == "c":
+            iso[c.imag != 0.0] = -np.inf
+        return np.maximum(h12, iso)
+    safe = np.maximum(h12, iso if c.dtype.kind != "c" else np.where(c.imag == 0.0, iso, -np.inf))
+    safe[exempt] = iso[exempt]
+    return safe
 
 
 #: A sample whose reach is below this share of the stride is retried with the
@@ -393,7 +440,7 @@ def _pair_reach(
     return best
 
 
-def _safe_reaches(s: _Sample, tol: float, kmax: float, exempt: NDArray | None = None) -> NDArray:
+def _safe_reaches(s: _Sample, exempt: NDArray | None = None) -> NDArray:
     """Per disc of ``s``, the largest ``|h|`` over which it is safe, ``(n,)``.
 
     A disc is safe when (1) it lies beyond the trust window, or (2) it cannot hold a
@@ -402,58 +449,15 @@ def _safe_reaches(s: _Sample, tol: float, kmax: float, exempt: NDArray | None = 
     or (3) it is real-centred and disjoint from every other disc. The discs of ``exempt``
     (indices of a pair) need not be safe, but must stay disjoint from all the others.
     """
-    return _disc_reaches(s.mu, s.b.diagonal(), s.nu, s.a, s.g, tol, kmax, exempt)
+    return _combine(s.mu, s.h12, s.h3m, exempt)
 
 
-def _disc_reaches(
-    c: NDArray,
-    bdiag: NDArray,
-    nu: float,
-    a: NDArray,
-    g: NDArray,
-    tol: float,
-    kmax: float,
-    exempt: NDArray | None = None,
-) -> NDArray:
-    """Apply :func:`_safe_reaches` to the disc data.
-
-    Centres ``c``, centre rates ``bdiag``, round-off ``nu``, radius rates ``a`` and
-    ``g``, all ``(n,)``.
-    """
-    bd = np.abs(bdiag)
-    ac = np.abs(c)
-    h1 = _quad_reach(g, bd + a, c.real - (kmax + nu))
-    k2 = 1.0 + tol
-    h2 = _quad_reach(k2 * g, k2 * (a + bd), tol * ac - np.abs(c.imag) - k2 * nu)
-    h3m = _quad_reach(
-        g[:, None] + g[None, :],
-        np.abs(bdiag[:, None] - bdiag[None, :]) + (a[:, None] + a[None, :]),
-        np.abs(c[:, None] - c[None, :]) - 2.0 * nu,
-    )
-    h3m.flat[:: c.size + 1] = np.inf
-    real = c.imag == 0.0 if c.dtype.kind == "c" else None
-    if exempt is None:
-        best = np.maximum(h1, h2)
-        iso = h3m.min(axis=1)
-        if real is None:
-            return np.maximum(best, iso)
-        iso[~real] = -np.inf
-        return np.maximum(best, iso)
-    ex = np.zeros(c.size, dtype=bool)
-    ex[exempt] = True
-    h3m[np.ix_(ex, ex)] = np.inf
-    iso = h3m.min(axis=1)
-    if real is None:
-        real = np.ones(c.size, dtype=bool)
-    return np.where(ex, iso, np.maximum(np.maximum(h1, h2), np.where(real, iso, -np.inf)))
-
-
-def _reach(s: _Sample, tol: float, kmax: float, exempt: NDArray) -> float:
+def _reach(s: _Sample, exempt: NDArray) -> float:
     """Find the largest ``|h|`` over which every disc of ``s`` is safe.
 
     The discs of the pair ``exempt`` are not checked (:func:`_safe_reaches`).
     """
-    return float(min(s.h_e, _safe_reaches(s, tol, kmax, exempt).min()))
+    return float(min(s.h_e, _safe_reaches(s, exempt).min()))
 
 
 def _pair(s: _Sample, tol: float, kmax: float) -> NDArray | None:
@@ -691,7 +695,7 @@ def coalescence_boundary(
             continue
         found = _pair(s, tol, kmax)
         if found is not None:
-            r_p = _reach(s, tol, kmax, found) if found.size == 2 else 0.0
+            r_p = _reach(s, found) if found.size == 2 else 0.0
             sig = (s, found, max(r_p, 0.0))
             anchor = s.lam - max(r_p, 0.0)
             track = [(s.lam, s.mu[found])] if found.size == 2 else []
@@ -702,7 +706,7 @@ def coalescence_boundary(
             # Below a significant sample: discs that exempt the pair (tracked by
             # continuity) extend the range where only the pair can be significant.
             idx = _pick_pair(s.mu, _nearest(track, lam))
-            r_e = _reach(s, tol, kmax, idx)
+            r_e = _reach(s, idx)
             if lam + r_e >= anchor and r_e > r:
                 anchor = min(anchor, lam - r_e)
                 track.append((lam, s.mu[idx]))
@@ -764,20 +768,18 @@ def _finish(
     if track and ref.lam - r_p > cert:
         prev = ref.mu[pair]
 
-        def pair_at(lam: float, near: NDArray) -> NDArray:
-            srch.evaluations += 1
-            mu = _eig(srch.diag + lam * srch.a_hat, False)[0]
-            return mu[_pick_pair(mu, near)]
-
         def significant(mu: NDArray) -> bool:
             return bool(np.any((np.abs(mu.imag) > srch.tol * np.abs(mu)) & (mu.real <= srch.kmax)))
 
-        # Follow the pair down from the significant sample (continuity) on the scan.
+        # Follow the pair down from the significant sample (continuity) on the scan; its
+        # eigenvalue problems in one stacked call.
         grid = cert + (ref.lam - cert) * np.arange(_PAIR_SCAN - 1, -1, -1) / _PAIR_SCAN
+        srch.evaluations += grid.size
+        spectra = np.linalg.eigvals(srch.diag + grid[:, None, None] * srch.a_hat)
         pts = [(ref.lam, prev)]
         low = 0  # the lowest significant scan point
-        for lam in grid:
-            prev = pair_at(float(lam), prev)
+        for lam, mu in zip(grid, spectra, strict=True):
+            prev = mu[_pick_pair(mu, prev)]
             pts.append((float(lam), prev))
             if significant(prev):
                 low = len(pts) - 1
@@ -791,7 +793,7 @@ def _finish(
         s_new = srch.sample(pts[j - 1][0])
         if s_new is not None:
             idx = _pick_pair(s_new.mu, pts[j - 1][1])
-            ref, pair, r_p = s_new, idx, max(_reach(s_new, srch.tol, srch.kmax, idx), 0.0)
+            ref, pair, r_p = s_new, idx, max(_reach(s_new, idx), 0.0)
         floor = pts[j][0] if j < len(pts) else cert  # the pair is real there
     else:
         lam_sig, floor = ref.lam, cert
@@ -810,7 +812,7 @@ def _finish(
             certified = False
             break
         idx = _pick_pair(s.mu, mu_lo)
-        r = _reach(s, srch.tol, srch.kmax, np.sort(idx))
+        r = _reach(s, np.sort(idx))
         if r <= 0.0:
             certified = False
             break
