@@ -36,9 +36,15 @@ __all__ = [
 
 def reduced_stiffness(props: PlyProperties) -> NDArray:
     """Ply reduced stiffnesses ``(Q11, Q12, Q22, Q66)`` per Eq 8, shape ``(4,) + T.shape`` [Pa]."""
-    nu21 = props.nu12 * props.e2 / props.e1
-    den = 1.0 - props.nu12 * nu21
-    return np.stack([props.e1 / den, props.nu12 * props.e2 / den, props.e2 / den, props.g12])
+    e1, e2, nu12 = props.e1, props.e2, props.nu12
+    nu12_e2 = nu12 * e2
+    den = 1.0 - nu12 * (nu12_e2 / e1)  # 1 - nu12 nu21
+    out = np.empty((4,) + np.shape(e1))
+    out[0] = e1 / den
+    out[1] = nu12_e2 / den
+    out[2] = e2 / den
+    out[3] = props.g12
+    return out
 
 
 def _qbar_basis(theta_rad: float) -> NDArray:

@@ -14,6 +14,7 @@ kg/m³.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,7 +53,15 @@ def table_primitive(t: ArrayLike, xp: NDArray, fp: NDArray, cum: NDArray) -> NDA
     Returns ``(...,) + shape(t)``.
     """
     t = np.asarray(t, dtype=float)
-    idx = np.clip(np.searchsorted(xp, t, side="right") - 1, 0, xp.size - 2)
+    if xp.size == 2:  # one segment: no search
+        pad = (None,) * t.ndim
+        f0 = fp[(..., 0, *pad)]
+        slope = (fp[(..., 1, *pad)] - f0) / (xp[1] - xp[0])
+        dx = t - xp[0]
+        return cum[(..., 0, *pad)] + f0 * dx + 0.5 * slope * dx * dx
+    # Segment of each t (the end segments extend beyond xp), i.e. the clipped
+    # searchsorted(xp, t, "right") - 1.
+    idx = np.searchsorted(xp[1:-1], t, side="right")
     f0 = fp[..., idx]
     slope = (fp[..., idx + 1] - f0) / (xp[idx + 1] - xp[idx])
     dx = t - xp[idx]
@@ -176,20 +185,22 @@ class PlyMaterial:
             temperature (for example far outside the table).
         """
         t = np.asarray(temperature_c, dtype=float)
-        tmin = t.min()
-        if not np.isfinite(tmin) or not np.isfinite(t.max()):
+        tmin, tmax = float(t.min()), float(t.max())
+        if not (math.isfinite(tmin) and math.isfinite(tmax)):
             raise MaterialRangeError(f"temperature {t.tolist()} °C is not finite")
         if tmin < -273.15:
             raise MaterialRangeError(
                 f"temperature {tmin:.6g} °C lies below absolute zero (-273.15 °C)"
             )
-        tab = self._table
-        tp = tab[0]
-        idx = np.clip(np.searchsorted(tp, t, side="right") - 1, 0, tp.size - 2)
-        x0 = tp[idx]
-        f0 = tab[1:, idx]
-        slope = (tab[1:, idx + 1] - f0) / (tp[idx + 1] - x0)
-        vals = f0 + slope * (t - x0)  # (6,) + t.shape: e1, e2, g12, nu12, alpha1, alpha2
+        tp, fp, slopes = self._segments
+        # (6,) + t.shape: e1, e2, g12, nu12, alpha1, alpha2
+        if tp.size == 2:  # one segment (Eq 12)
+            col = (6,) + (1,) * t.ndim
+            vals = fp[:, 0].reshape(col) + slopes.reshape(col) * (t - tp[0])
+        else:
+            # Segment of each temperature; the end segments extend beyond the table.
+            idx = np.searchsorted(tp[1:-1], t, side="right")
+            vals = fp[:, idx] + slopes[:, idx] * (t - tp[idx])
         e1, e2, g12, nu12 = vals[0], vals[1], vals[2], vals[3]
         if vals[:3].min() <= 0.0:
             for name, arr in (("E1", e1), ("E2", e2), ("G12", g12)):
@@ -205,6 +216,19 @@ class PlyMaterial:
             )
         extrap = (t < tp[0]) | (t > tp[-1])
         return PlyProperties(e1, e2, g12, nu12, vals[4], vals[5], extrap)
+
+    @property
+    def _segments(self) -> tuple[NDArray, NDArray, NDArray]:
+        """Table temperatures ``(n,)``, values ``(6, n)`` and segment slopes ``(6, n - 1)``."""
+        try:
+            return self.__dict__["_segments_cache"]
+        except KeyError:
+            tab = self._table
+            tp, fp = tab[0], tab[1:]
+            slopes = (fp[:, 1:] - fp[:, :-1]) / (tp[1:] - tp[:-1])
+            seg = (tp, fp, slopes)
+            self.__dict__["_segments_cache"] = seg
+            return seg
 
     @property
     def _table(self) -> NDArray:

@@ -55,14 +55,17 @@ and the frequencies against the full path).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import logging
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
 from numpy.typing import NDArray
+from scipy.linalg.lapack import dgesv as _dgesv
+from scipy.linalg.lapack import dsygvx as _dsygvx
+from scipy.linalg.lapack import dsygvx_lwork as _dsygvx_lwork_query
 
 from .analysis import NU_FLOOR, m_orthonormalize
 from .envelope import Envelope
@@ -161,8 +164,10 @@ class ReducedMembrane:
             return np.zeros(self.n_fields)  # no thermal load: exactly no prestress
         s = self.size
         k = (qc @ self.k_zone).reshape(s, s) + self.k_restraint
-        y = np.linalg.solve(k, rc @ self.f_zone)
-        return self.h_strain @ np.outer(qc, y).ravel() - self.h_thermal @ rc
+        _, _, y, info = _dgesv(k, rc @ self.f_zone)
+        if info != 0:
+            raise np.linalg.LinAlgError("Singular matrix")
+        return self.h_strain @ (qc[:, None] * y).ravel() - self.h_thermal @ rc
 
     def resultants(self, q: NDArray, r: NDArray) -> NDArray:
         """In-plane forces ``(3, n_elements, nq)`` [N/m] of the reduced path (offline checks)."""
@@ -244,17 +249,37 @@ def buckling_factor(k: NDArray, kg: NDArray) -> float:
     """Load factor on the prestress at which the reduced panel buckles (``inf`` if none).
 
     The largest ``nu`` of ``-K_G phi = nu K phi`` (``K`` ``(r, r)`` positive definite, both
-    in the same units), one generalised symmetric eigenvalue by ``scipy.linalg.eigh``;
+    in the same units), one generalised symmetric eigenvalue by LAPACK ``dsygvx``;
     ``mu = 1 / nu``, ``inf`` when ``nu <= NU_FLOOR``. Raises ``numpy.linalg.LinAlgError``
     if ``K`` is not positive definite.
     """
     if not kg.any():
         return math.inf
     n = k.shape[0]
-    nu = float(
-        sla.eigh(-kg, k, eigvals_only=True, subset_by_index=[n - 1, n - 1], check_finite=False)[0]
+    # The LAPACK driver of scipy.linalg.eigh(..., subset_by_index=[n - 1, n - 1]), called
+    # directly (the wrapper's checks cost as much as the solve for small r).
+    w, _, _, _, info = _dsygvx(
+        -kg, k, jobz="N", range="I", il=n, iu=n, uplo="L", lwork=_dsygvx_lwork(n)
     )
+    if info > n:
+        raise np.linalg.LinAlgError(
+            f"The leading minor of order {info - n} of B is not positive definite. The "
+            "factorization of B could not be completed and no eigenvalues or eigenvectors "
+            "were computed."
+        )
+    if info != 0:
+        raise np.linalg.LinAlgError(f"{info} eigenvectors failed to converge.")
+    nu = float(w[0])
     return 1.0 / nu if nu > NU_FLOOR else math.inf
+
+
+@functools.lru_cache(maxsize=32)
+def _dsygvx_lwork(n: int) -> int:
+    """Optimal workspace of ``dsygvx`` for order ``n`` (as ``scipy.linalg.eigh`` queries it)."""
+    work, info = _dsygvx_lwork_query(n, uplo="L")
+    if info != 0:
+        return max(8 * n, 1)
+    return max(int(work), 1)
 
 
 # --------------------------------------------------------------------- offline

@@ -306,13 +306,47 @@ class PanelModel:
         eps_f = self.substructure_strain
         if np.any(eps_f):
             frame = np.einsum("pkl,pzh,l->kzh", self.layup[:, :, :3], q, eps_f)
-            scale = max(float(np.abs(r[:3]).max()), float(np.abs(frame[:3]).max()))
-            r = r - frame
-            # Where panel and frame expand alike the difference is round-off: make it an
-            # exact zero, so that no stress means no prestress (buckling factor inf).
-            tol = ROUNDOFF * scale * np.array([1.0] * 3 + [self.config.plate.thickness_m] * 3)
-            r[np.abs(r) <= tol[:, None, None]] = 0.0
+            return self._frame_relative(r, frame)
         return r
+
+    def online_resultants(self, q: NDArray, eps: NDArray) -> NDArray:
+        """:meth:`thermal_resultants` as small matrix products, for the online path.
+
+        Pointwise in ``q`` ``(4,) + shape`` [Pa] and ``eps`` ``(2,) + shape`` [-] (e.g. the
+        ``nx + 1`` column-boundary stations); returns ``(6,) + shape`` [N/m, N], equal to
+        :meth:`thermal_resultants` to round-off (the sums run in another order; the
+        offline build keeps that one, so that its snapshots do not move).
+        """
+        h, f = self._resultant_maps
+        shape = (6,) + q.shape[1:]
+        # sum_pm H_pm Q_p eps_m: one (6, 8) x (8, points) product.
+        r = (h @ (q[:, None] * eps[None]).reshape(8, -1)).reshape(shape)
+        if f is None:
+            return r
+        return self._frame_relative(r, (f @ q.reshape(4, -1)).reshape(shape))
+
+    def _frame_relative(self, r: NDArray, frame: NDArray) -> NDArray:
+        """Return ``r - frame`` ``(6,) + shape``, with round-off differences made exact zeros."""
+        scale = max(float(np.abs(r[:3]).max()), float(np.abs(frame[:3]).max()))
+        r = r - frame
+        # Where panel and frame expand alike the difference is round-off: make it an
+        # exact zero, so that no stress means no prestress (buckling factor inf).
+        tol = ROUNDOFF * scale * np.array([1.0] * 3 + [self.config.plate.thickness_m] * 3)
+        r[np.abs(r) <= tol.reshape((6,) + (1,) * (r.ndim - 1))] = 0.0
+        return r
+
+    @cached_property
+    def _resultant_maps(self) -> tuple[NDArray, NDArray | None]:
+        """``H`` ``(6, 8)`` (order ``(p, m)``) and frame map ``F`` ``(6, 4)`` of the resultants.
+
+        ``[N_T; M_T] = H (Q_p eps_m)`` and ``C [eps_frame; 0] = F Q_p``; ``F`` is ``None``
+        when the frame does not strain.
+        """
+        h = np.ascontiguousarray(self.thermal_layup.reshape(8, 6).T)
+        eps_f = self.substructure_strain
+        if not np.any(eps_f):
+            return h, None
+        return h, np.ascontiguousarray((self.layup[:, :, :3] @ eps_f).T)
 
     def membrane_system(self, field: TemperatureField) -> tuple[sp.csr_matrix, NDArray]:
         """Assemble the membrane stiffness ``K_m`` [N/m] and load ``f`` [N] at ``field``.

@@ -44,6 +44,7 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg.lapack import dgeev as _dgeev
 
 from .analysis import (
     SingularPanelError,
@@ -61,8 +62,8 @@ from .margin import Q_MIN_PA, flight_margins
 from .materials import MaterialRangeError
 from .membrane import ThermalStrainTable, buckling_factor
 from .model import PanelModel
-from .modeshape import dominant_half_waves, sine_coefficients
 from .modeshape import half_waves as mode_half_waves
+from .modeshape import sine_coefficients
 from .reduced import Certificate, ReducedModel, build_certified_model
 from .robust import RobustBound, RobustPieces, accuracy_note, build_pieces, robust_bound
 from .thermal import LinearField, TemperatureField
@@ -233,11 +234,18 @@ class FlutterMonitor:
                 self._robust_note = accuracy_note(self.certificate.lambda_rtol)
                 if self._robust_note:
                     log.warning("robust margin: %s", self._robust_note)
-        self._s = np.arange(self.model.mesh.nx + 1) / self.model.mesh.nx
+        nx = self.model.mesh.nx
+        self._s = np.arange(nx + 1) / nx
+        # Station i + h of column i: the (4, nx + 1) station values to (4, nx, 2) zones.
+        self._pairs = np.column_stack([np.arange(nx), np.arange(1, nx + 1)])
+        self._omega_ref = self.model.omega_ref
         # Sine coefficients are linear in the mode: those of the basis name any mode online.
         self._basis_sines = (
             None if self.reduced is None else sine_coefficients(self.model, self.reduced.basis)
         )
+        if self._basis_sines is not None:
+            # Built now, not at the first update.
+            self.reduced.station_stiffness(np.ones((4, nx + 1)))
         self.precompute_time_s = time.perf_counter() - t0
         log.info("flutter monitor (%s) precomputed in %.3f s", solver, self.precompute_time_s)
         if self.certificate is not None:
@@ -300,53 +308,64 @@ class FlutterMonitor:
             )
         # 1. Properties at the nx + 1 column boundaries (Eq 12-13); zones share them.
         to_zones: Callable[[NDArray], NDArray]
+        reduced = self.reduced
         if field is None:
             t_le, t_te = float(c.t_leading_c), float(c.t_trailing_c)
-            field_: TemperatureField = LinearField(t_le, t_te)
             t_points = t_le + (t_te - t_le) * self._s
             to_zones = _station_zones
         else:
-            field_ = field
             t_points = field.column_edges(model.mesh.nx)
             to_zones = _same_zones
         props = model.material.properties(t_points)
-        zone_q = to_zones(reduced_stiffness(props))
-        extrapolated = bool(np.any(props.extrapolated))
+        q_points = reduced_stiffness(props)
+        # The zone values (4, nx, 2): each column takes its two boundary stations.
+        zone_q = q_points[:, self._pairs] if field is None else q_points
+        extrapolated = bool(props.extrapolated.any())
         if extrapolated:
             warnings.append(
                 f"temperature outside the material table ({model.material.t_min_c:g} to "
                 f"{model.material.t_max_c:g} °C): properties extrapolated"
             )
-        if self.certificate is not None and not self._in_envelope(field_):
+        if self.certificate is not None:
             env = self.certificate.envelope
-            warnings.append(
-                f"temperatures outside the certified envelope ({env.t_min_c:g} to "
-                f"{env.t_max_c:g} °C, gradient <= {env.gradient_max_c:g} °C): the online "
-                "error is not certified there"
-            )
+            inside = env.contains(t_le, t_te) if field is None else self._in_envelope(field)
+            if not inside:
+                warnings.append(
+                    f"temperatures outside the certified envelope ({env.t_min_c:g} to "
+                    f"{env.t_max_c:g} °C, gradient <= {env.gradient_max_c:g} °C): the online "
+                    "error is not certified there"
+                )
         beta = beta_of_mach(float(c.mach), cfg.aero.beta)
         lam_now = model.lambda_from_q(float(c.dynamic_pressure_pa), beta)
 
+        def field_() -> TemperatureField:
+            return LinearField(t_le, t_te) if field is None else field
+
         kg = k_red = None
+        if reduced is not None:
+            # Stations shared by both zones: the cheaper station form of the stiffness.
+            k_red = (
+                reduced.station_stiffness(q_points) if field is None else reduced.stiffness(zone_q)
+            )
         if cfg.thermal.inplane_edges == "free":
             mu_buckle = math.inf
-        elif self.reduced is not None and self.reduced.prestress is not None and field is None:
+        elif reduced is not None and reduced.prestress is not None and field is None:
             # Online: reduced membrane solve and geometric stiffness from precomputed
-            # pieces, and the buckling factor of the small r x r problem.
-            assert self._strains is not None
-            r_zone = model.thermal_resultants(zone_q, to_zones(self._strains(t_points)))
-            kg = self.reduced.prestress.geometric(zone_q, r_zone)
-            k_red = self.reduced.stiffness(zone_q)
+            # pieces, and the buckling factor of the small r x r problem. The resultants
+            # are pointwise: taken at the stations, then shared by the zones.
+            assert self._strains is not None and k_red is not None
+            r_points = model.online_resultants(q_points, self._strains(t_points))
+            kg = reduced.prestress.geometric(zone_q, r_points[:, self._pairs])
             mu_buckle = buckling_factor(k_red, kg)
-        elif self.reduced is not None:
+        elif reduced is not None:
             # Another field than the linear one (e.g. per column): the reduced membrane is
             # trained and certified on linear fields only, so the in-plane forces come from
             # the full membrane solve, projected on the bending basis.
-            kg = self._exact_prestress(field_, self.reduced.basis)
-            k_red = self.reduced.stiffness(zone_q)
+            assert k_red is not None
+            kg = self._exact_prestress(field_(), reduced.basis)
             mu_buckle = buckling_factor(k_red, kg)
         else:
-            mu_buckle = thermal_buckling_factor(model, field_)
+            mu_buckle = thermal_buckling_factor(model, field_())
         if mu_buckle <= 1.0:
             return MonitorReport(
                 Status.ERROR,
@@ -364,8 +383,9 @@ class FlutterMonitor:
 
         # 2. The modal problem, reduced or full.
         damped = cfg.damping.enabled and cfg.damping.aerodynamic
-        if self.reduced is not None:
-            prob = self.reduced.online_problem(zone_q, kg, k_red)
+        waves_of: Callable[[tuple[int, int]], tuple[tuple[int, int], tuple[int, int]]]
+        if reduced is not None:
+            prob = reduced.online_problem(zone_q, kg, k_red)
             kappa, kappa_f, kappa_trust = prob.kappa, prob.kappa_f, prob.kappa_max
             a_hat, k_w, a_w = prob.a_f, prob.k_w, prob.a_w
             g_hat = self._reduced_g_hat(prob.phi_f, float(c.mach)) if damped else None
@@ -374,12 +394,16 @@ class FlutterMonitor:
             sines = self._basis_sines
             assert sines is not None  # set together with self.reduced in __init__
 
-            def names(js: list[int]) -> NDArray:
-                coef = np.tensordot(prob.modes[:, js].T, sines, axes=1)
-                return dominant_half_waves(coef)
+            def waves_of(modes: tuple[int, int]) -> tuple[tuple[int, int], tuple[int, int]]:
+                # dominant_half_waves of the two natural modes (sine coefficients of the
+                # basis, combined).
+                n_m, n_n = sines.shape[1:]
+                coef = prob.modes[:, [modes[0] - 1, modes[1] - 1]].T @ sines.reshape(-1, n_m * n_n)
+                (m0, n0), (m1, n1) = (divmod(int(j), n_n) for j in np.argmax(np.abs(coef), axis=1))
+                return (m0 + 1, n0 + 1), (m1 + 1, n1 + 1)
 
         else:
-            fa = flutter_analysis(model, field_)
+            fa = flutter_analysis(model, field_())
             kappa, kappa_f, a_hat = fa.kappa, fa.kappa_basis, fa.a_hat
             k_w, a_w = np.diag(kappa_f), a_hat
             kappa_trust = float(fa.kappa[-1])
@@ -390,10 +414,12 @@ class FlutterMonitor:
                 )
             shapes = fa.natural_shapes
 
-            def names(js: list[int]) -> NDArray:
-                return mode_half_waves(model, shapes[:, js])
+            def waves_of(modes: tuple[int, int]) -> tuple[tuple[int, int], tuple[int, int]]:
+                hw = mode_half_waves(model, shapes[:, [modes[0] - 1, modes[1] - 1]])
+                return (int(hw[0, 0]), int(hw[0, 1])), (int(hw[1, 0]), int(hw[1, 1]))
 
-        natural = model.omega_ref * np.sqrt(np.maximum(kappa[:N_REPORTED], 0.0)) / (2 * np.pi)
+        omega_ref = self._omega_ref
+        natural = omega_ref * np.sqrt(np.maximum(kappa[:N_REPORTED], 0.0)) / (2 * np.pi)
 
         # 3. The boundary, and 4. the frequencies at the current condition.
         damping_ratios = None
@@ -407,15 +433,15 @@ class FlutterMonitor:
             s = damped_eigenvalues(k_w, a_w, gw, zeta, lam_now)
             s = s[s.imag >= 0]
             s = s[np.argsort(s.imag)][:N_REPORTED]
-            freqs = model.omega_ref * s.imag / (2 * np.pi)
+            freqs = omega_ref * s.imag / (2 * np.pi)
             damping_ratios = -s.real / np.maximum(np.abs(s), 1e-300)
         else:
             if self.reduced is not None:
                 result = self.reduced.flutter(prob, cfg.flutter)
             else:
                 result = fa.flutter
-            mu = np.sort(np.linalg.eigvals(k_w + lam_now * a_w))[:N_REPORTED]
-            freqs = model.omega_ref * np.sqrt(mu.astype(complex)).real / (2 * np.pi)
+            mu = np.sort(_eigvals(k_w + lam_now * a_w))[:N_REPORTED]
+            freqs = omega_ref * np.sqrt(mu).real / (2 * np.pi)
         if not result.certified:
             warnings.append(
                 "the flutter search could not certify that no earlier onset exists "
@@ -444,8 +470,7 @@ class FlutterMonitor:
                     warnings.append(f"robust lower bound not available: {robust.reason}")
         waves = None
         if result.found and result.modes is not None:
-            hw = names([j - 1 for j in result.modes])
-            waves = ((int(hw[0, 0]), int(hw[0, 1])), (int(hw[1, 0]), int(hw[1, 1])))
+            waves = waves_of(result.modes)
         return self._report(
             c,
             result,
@@ -569,6 +594,17 @@ class FlutterMonitor:
             margin_lower_bound=float(margin_low),
             robust=robust,
         )
+
+
+def _eigvals(a: NDArray) -> NDArray:
+    """Eigenvalues of the real square ``a``, complex ``(n,)`` (LAPACK ``dgeev``).
+
+    What ``numpy.linalg.eigvals`` computes, without its wrapper's overhead.
+    """
+    wr, wi, _, _, info = _dgeev(a, compute_vl=0, compute_vr=0)
+    if info != 0:
+        raise np.linalg.LinAlgError("Eigenvalues did not converge")
+    return wr + 1j * wi
 
 
 def _same_zones(q: NDArray) -> NDArray:

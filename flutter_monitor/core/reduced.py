@@ -15,8 +15,11 @@ Every operator is projected once (paper Eq 10-11, 16-19):
 * aerodynamic damping ``V^T C_a V`` [m²].
 
 Online, the reduced stiffness is one matrix-vector product with the zone
-coefficients ``Q_p(T)``; its lowest ``m = flutter_modes`` modes, enriched with
-``K^-1 A Phi_m``, form the flutter basis, and ``kappa_m`` is its trust window.
+coefficients ``Q_p(T)`` (for a field given at the column boundaries, with the
+``(nx + 1) * 4`` station coefficients on the upper triangle,
+:meth:`ReducedModel.station_stiffness`); its lowest ``m = flutter_modes`` modes,
+enriched with ``K^-1 A Phi_m``, form the flutter basis, and ``kappa_m`` is its trust
+window.
 
 **Certification** (:func:`build_certified_model`). The full path
 (:func:`~flutter_monitor.core.analysis.flutter_analysis`) is run at the envelope's
@@ -41,10 +44,12 @@ import logging
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
+from scipy.linalg.lapack import dsyevd as _dsyevd
 from scipy.linalg.lapack import dsygvd as _dsygvd
 
 from .analysis import (
@@ -216,6 +221,42 @@ class ReducedModel:
         r = self.size
         return (coef @ self.k_zone).reshape(r, r)
 
+    @cached_property
+    def _station_pieces(self) -> tuple[NDArray, NDArray]:
+        """Stiffness per column-boundary station, upper triangle only (online, lazily).
+
+        ``(nx + 1) * 4`` rows ``(station, component)`` of ``r (r + 1) / 2`` entries: the
+        zone pieces of both zones that share a station summed (``k_zone`` is symmetric per
+        row), and the map ``(r * r,)`` from the triangle back to the full matrix.
+        """
+        r = self.size
+        kz = self.k_zone.reshape(-1, 2, 4, r * r)  # (column, half, component, r * r)
+        nx = kz.shape[0]
+        ks = np.zeros((nx + 1, 4, r * r))
+        ks[:-1] += kz[:, 0]  # left edge of column c sits at station c
+        ks[1:] += kz[:, 1]  # right edge at station c + 1
+        iu, ju = np.triu_indices(r)
+        full = np.empty((r, r), dtype=np.intp)
+        full[iu, ju] = np.arange(iu.size)
+        full[ju, iu] = np.arange(iu.size)
+        upper = np.ascontiguousarray(ks.reshape(-1, r * r)[:, iu * r + ju])
+        return upper, full.ravel()
+
+    def station_stiffness(self, q_stations: NDArray) -> NDArray:
+        """Reduced stiffness in kappa units for ply stiffnesses at the stations ``(4, nx + 1)``.
+
+        The stations are the column boundaries ``x = i a / nx``; both zones that meet at
+        a station take its value (a field linear within each column, e.g. Eq 13). Equal to
+        :meth:`stiffness` of the zone values ``(4, nx, 2)`` of the stations (to round-off)
+        at about a quarter of the memory traffic: symmetric, ``(r, r)``.
+        """
+        upper, full = self._station_pieces
+        return (
+            (np.ascontiguousarray(q_stations.T).ravel() @ upper)
+            .take(full)
+            .reshape(self.size, self.size)
+        )
+
     def online_problem(
         self, zone_q: NDArray, extra: NDArray | None = None, stiffness: NDArray | None = None
     ) -> OnlineProblem:
@@ -234,23 +275,26 @@ class ReducedModel:
         kr = self.stiffness(zone_q) if stiffness is None else stiffness
         if extra is not None:
             kr = kr + extra
-        kappa, modes = np.linalg.eigh(kr)
+        kappa, modes, info = _dsyevd(kr, compute_v=1, lower=1)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"dsyevd failed (info={info})")
         if kappa[0] <= 1e-8 * abs(kappa[-1]):
             raise SingularPanelError(
                 f"reduced stiffness not positive definite (lowest kappa {kappa[0]:.3g})"
             )
         m = self.flutter_modes
         p = max(m, N_CERTIFIED_FREQUENCIES)
-        krylov = (modes.T @ (self.a_hat @ modes[:, :p])) / kappa[:, None]
+        a_hat = self.a_hat
+        krylov = (modes.T @ (a_hat @ modes[:, :p])) / kappa[:, None]
         kappa_f, wf = _ritz_enriched(kappa, krylov[:, :m], m)
         phi_f = modes @ wf
-        a_f = phi_f.T @ self.a_hat @ phi_f
+        a_f = phi_f.T @ (a_hat @ phi_f)
         if p == m:  # the frequency basis is the flutter basis (m >= 6 modes)
             kappa_w, phi_w, a_w = kappa_f, phi_f, a_f
         else:
             kappa_w, ww = _ritz_enriched(kappa, krylov, p)
             phi_w = modes @ ww
-            a_w = phi_w.T @ self.a_hat @ phi_w
+            a_w = phi_w.T @ (a_hat @ phi_w)
         return OnlineProblem(
             kappa,
             modes,
@@ -282,19 +326,27 @@ class ReducedModel:
 def _ritz_enriched(kappa: NDArray, krylov: NDArray, m: int) -> tuple[NDArray, NDArray]:
     """Rayleigh-Ritz on ``[e_1..e_m, krylov]`` in modal coordinates (``K = diag(kappa)``).
 
-    ``krylov`` is ``(r, m)``. Returns Ritz values ``(2m,)`` and vectors ``(r, 2m)`` that
-    are orthonormal and K-diagonal (one generalised symmetric eigensolve).
+    ``krylov`` is ``(r, m)``. Returns Ritz values ``(2m,)`` (ascending) and vectors
+    ``(r, 2m)`` that are orthonormal and K-diagonal. Only the part of ``krylov`` orthogonal
+    to ``e_1..e_m`` enters, so both the Gram and the stiffness matrix of the basis are
+    block diagonal: ``e_1..e_m`` keep ``kappa_1..kappa_m`` and the Krylov block is one
+    ``m x m`` generalised symmetric eigensolve.
     """
     r = krylov.shape[0]
-    w = np.zeros((r, 2 * m))
-    w[:m, :m] = np.eye(m)
-    w[m:, m:] = krylov[m:]  # part orthogonal to e_1..e_m
-    k = (w.T * kappa) @ w
-    g = w.T @ w
+    x = krylov[m:]  # part orthogonal to e_1..e_m, (r - m, m)
+    k = (x.T * kappa[m:]) @ x
+    g = x.T @ x
     vals, psi, info = _dsygvd(k, g, overwrite_a=1, overwrite_b=1)
     if info != 0:
         raise np.linalg.LinAlgError(f"dsygvd failed (info={info})")
-    return vals, w @ psi
+    out = np.concatenate([kappa[:m], vals])
+    w = np.zeros((r, 2 * m))
+    w.ravel()[: m * (2 * m + 1) : 2 * m + 1] = 1.0  # e_1..e_m
+    w[m:, m:] = x @ psi
+    if vals[0] >= kappa[m - 1]:  # the usual case: already ascending
+        return out, w
+    order = np.argsort(out, kind="stable")
+    return out[order], w[:, order]
 
 
 def snapshots(

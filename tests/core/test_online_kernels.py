@@ -1,0 +1,117 @@
+"""The online kernels of the update against their direct (slower) definitions.
+
+Station stiffness against the zone stiffness, the block Rayleigh-Ritz against the full
+``2m`` generalised eigenproblem, the resultants' matrix products against the einsum
+definition, and the LAPACK calls against scipy's and numpy's wrappers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+from flutter_monitor.core.analysis import NU_FLOOR
+from flutter_monitor.core.config import ThermalConfig
+from flutter_monitor.core.laminate import reduced_stiffness
+from flutter_monitor.core.membrane import ThermalStrainTable, buckling_factor
+from flutter_monitor.core.model import PanelModel
+from flutter_monitor.core.monitor import _eigvals, _station_zones
+from flutter_monitor.core.reduced import ReducedModel, _ritz_enriched
+from flutter_monitor.validation.study import map_panel
+
+
+def _random_reduced(rng: np.random.Generator, nx: int, r: int) -> ReducedModel:
+    kz = rng.standard_normal((nx * 2 * 4, r, r))
+    kz = 0.5 * (kz + np.swapaxes(kz, 1, 2))  # symmetric per zone and component, as project()
+    a = rng.standard_normal((r, r))
+    return ReducedModel(np.zeros((3 * r, r)), kz.reshape(-1, r * r), a, a, 2)
+
+
+@pytest.mark.parametrize(("nx", "r"), [(10, 31), (3, 7)])
+def test_station_stiffness_equals_the_zone_stiffness(nx, r):
+    rng = np.random.default_rng(r)
+    red = _random_reduced(rng, nx, r)
+    q = rng.uniform(1e9, 7e10, (4, nx + 1))
+    k = red.station_stiffness(q)
+    ref = red.stiffness(_station_zones(q))
+    assert k.shape == (r, r)
+    assert np.array_equal(k, k.T)
+    np.testing.assert_allclose(k, ref, rtol=0, atol=1e-13 * np.abs(ref).max())
+
+
+def _ritz_reference(kappa, krylov, m):
+    """The full 2m x 2m Rayleigh-Ritz on [e_1..e_m, krylov without its first m rows]."""
+    r = krylov.shape[0]
+    w = np.zeros((r, 2 * m))
+    w[:m, :m] = np.eye(m)
+    w[m:, m:] = krylov[m:]
+    vals, psi = sla.eigh((w.T * kappa) @ w, w.T @ w)
+    return vals, w @ psi
+
+
+@pytest.mark.parametrize("case", ["ascending", "interleaved"])
+def test_block_ritz_equals_the_full_rayleigh_ritz(case):
+    rng = np.random.default_rng(3)
+    r, m = 20, 4
+    kappa = np.sort(rng.uniform(1.0, 1e4, r))
+    if case == "interleaved":  # Krylov Ritz values below the kept kappa: reordered
+        kappa[:m] = np.array([5e4, 6e4, 7e4, 8e4])
+    krylov = rng.standard_normal((r, m)) / kappa[:, None]
+    vals, w = _ritz_enriched(kappa, krylov, m)
+    ref_vals, ref_w = _ritz_reference(kappa, krylov, m)
+    np.testing.assert_allclose(vals, ref_vals, rtol=1e-12)
+    assert np.all(np.diff(vals) >= 0)
+    # Orthonormal and K-diagonal, and the same vectors up to sign (distinct values).
+    np.testing.assert_allclose(w.T @ w, np.eye(2 * m), atol=1e-12)
+    np.testing.assert_allclose((w.T * kappa) @ w, np.diag(vals), atol=1e-10 * vals.max())
+    np.testing.assert_allclose(np.abs(w.T @ ref_w), np.eye(2 * m), atol=1e-9)
+
+
+@pytest.mark.parametrize("frame", ["none", "warm"])
+def test_online_resultants_equal_the_einsum(default_panel, frame):
+    """At the stations, against the einsum definition at the zones (with a frame that
+    strains, the round-off clean-up too)."""
+    cfg = map_panel(default_panel)
+    if frame == "warm":
+        a11 = 62e9 * 0.003
+        th = ThermalConfig("elastic", 20.0, 30.0 * a11 / 0.3, substructure_temperature_c=60.0)
+        cfg = replace(cfg, thermal=th)
+    model = PanelModel(cfg)
+    assert np.any(model.substructure_strain) == (frame == "warm")
+    t = np.linspace(150.0, 40.0, model.mesh.nx + 1)
+    q = reduced_stiffness(model.material.properties(t))
+    eps = ThermalStrainTable.of(model)(t)
+    ref = model.thermal_resultants(_station_zones(q), _station_zones(eps))
+    got = model.online_resultants(q, eps)
+    assert got.shape == (6, model.mesh.nx + 1)
+    scale = np.abs(ref).max(axis=(1, 2))[:, None, None]
+    assert np.all(np.abs(_station_zones(got) - ref) <= 1e-13 * scale)
+
+
+def test_buckling_factor_is_the_generalised_eigenvalue():
+    rng = np.random.default_rng(5)
+    n = 30
+    b = rng.standard_normal((n, n))
+    k = b @ b.T + n * np.eye(n)
+    kg = rng.standard_normal((n, n))
+    kg = 0.5 * (kg + kg.T)
+    nu = sla.eigh(-kg, k, eigvals_only=True)[-1]
+    assert buckling_factor(k, kg) == pytest.approx(1.0 / nu, rel=1e-12)
+    assert buckling_factor(k, np.zeros((n, n))) == math.inf
+    # Tension only: no positive nu (above the floor), no buckling.
+    assert buckling_factor(k, k * (1.0 + NU_FLOOR)) == math.inf
+    with pytest.raises(np.linalg.LinAlgError):
+        buckling_factor(-k, kg)
+
+
+def test_eigvals_equal_numpy():
+    rng = np.random.default_rng(7)
+    a = np.diag(np.linspace(1.0, 50.0, 12)) + 30.0 * rng.standard_normal((12, 12))
+    got = np.sort(_eigvals(a))
+    ref = np.sort(np.linalg.eigvals(a).astype(complex))
+    assert np.iscomplexobj(got)
+    np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
