@@ -175,10 +175,10 @@ def thermal(n_updates: int, n_full: int) -> dict:
     for c in conds:
         t = time.perf_counter()
         tp = c.t_leading_c + (c.t_trailing_c - c.t_leading_c) * s
-        zq = _station_zones(reduced_stiffness(model.material.properties(tp)))
-        rz = model.thermal_resultants(zq, _station_zones(strains(tp)))
-        kg = red.prestress.geometric(zq, rz)
-        buckling_factor(red.stiffness(zq), kg)
+        q = reduced_stiffness(model.material.properties(tp))  # at the stations, as update()
+        zq = _station_zones(q)
+        kg = red.prestress.geometric(zq, _station_zones(model.online_resultants(q, strains(tp))))
+        buckling_factor(red.station_stiffness(q), kg)
         t_pre.append(time.perf_counter() - t)
     full = FlutterMonitor(cfg, solver="full")
     sub = conds[:n_full]
