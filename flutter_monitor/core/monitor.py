@@ -243,8 +243,8 @@ class FlutterMonitor:
         self._basis_sines = (
             None if self.reduced is None else sine_coefficients(self.model, self.reduced.basis)
         )
-        if self._basis_sines is not None:
-            # Built now, not at the first update.
+        if self.reduced is not None:
+            # The station pieces are built now, not at the first update.
             self.reduced.station_stiffness(np.ones((4, nx + 1)))
         self.precompute_time_s = time.perf_counter() - t0
         log.info("flutter monitor (%s) precomputed in %.3f s", solver, self.precompute_time_s)
