@@ -62,8 +62,8 @@ from .margin import Q_MIN_PA, flight_margins
 from .materials import MaterialRangeError
 from .membrane import ThermalStrainTable, buckling_factor
 from .model import PanelModel
+from .modeshape import dominant_half_waves, sine_coefficients
 from .modeshape import half_waves as mode_half_waves
-from .modeshape import sine_coefficients
 from .reduced import Certificate, ReducedModel, build_certified_model
 from .robust import RobustBound, RobustPieces, accuracy_note, build_pieces, robust_bound
 from .thermal import LinearField, TemperatureField
@@ -395,12 +395,12 @@ class FlutterMonitor:
             assert sines is not None  # set together with self.reduced in __init__
 
             def waves_of(modes: tuple[int, int]) -> tuple[tuple[int, int], tuple[int, int]]:
-                # dominant_half_waves of the two natural modes (sine coefficients of the
-                # basis, combined).
-                n_m, n_n = sines.shape[1:]
-                coef = prob.modes[:, [modes[0] - 1, modes[1] - 1]].T @ sines.reshape(-1, n_m * n_n)
-                (m0, n0), (m1, n1) = (divmod(int(j), n_n) for j in np.argmax(np.abs(coef), axis=1))
-                return (m0 + 1, n0 + 1), (m1 + 1, n1 + 1)
+                # The two natural modes' sine coefficients: the basis's, combined.
+                coef = prob.modes[:, [modes[0] - 1, modes[1] - 1]].T @ sines.reshape(
+                    sines.shape[0], -1
+                )
+                hw = dominant_half_waves(coef.reshape((2,) + sines.shape[1:]))
+                return (int(hw[0, 0]), int(hw[0, 1])), (int(hw[1, 0]), int(hw[1, 1]))
 
         else:
             fa = flutter_analysis(model, field_())
