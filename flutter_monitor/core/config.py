@@ -129,6 +129,18 @@ class PlateConfig:
         object.__setattr__(self, "layup_deg", _number_list("plate.layup_deg", self.layup_deg))
 
 
+def _whole(v: object) -> int | None:
+    """``v`` as an ``int`` if it is a whole number (an int, or a finite integral float), else None.
+
+    Booleans, strings, infinities and NaN are not whole numbers.
+    """
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+        return None
+    if isinstance(v, (float, np.floating)) and not (math.isfinite(v) and float(v).is_integer()):
+        return None
+    return int(v)
+
+
 @dataclass(frozen=True)
 class MeshConfig:
     """Structured mesh: ``nx`` elements along the flow, ``ny`` across."""
@@ -139,7 +151,7 @@ class MeshConfig:
     def __post_init__(self) -> None:
         for n in ("nx", "ny"):
             v = getattr(self, n)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or int(v) != v:
+            if _whole(v) is None:
                 raise ConfigError(f"mesh.{n}: {v!r} must be an integer from 2 to 80")
             if not 2 <= int(v) <= 80:
                 raise ConfigError(f"mesh.{n}: {v!r} must be an integer from 2 to 80")
@@ -190,7 +202,7 @@ class FlutterConfig:
         if not 1e-9 <= tol <= 0.1:
             raise ConfigError(f"flutter.imag_tolerance: {tol!r} must be in [1e-9, 0.1]")
         object.__setattr__(self, "imag_tolerance", tol)
-        if isinstance(self.n_modes, bool) or int(self.n_modes) != self.n_modes:
+        if _whole(self.n_modes) is None:
             raise ConfigError(f"flutter.n_modes: {self.n_modes!r} must be an integer >= 6")
         if not 6 <= int(self.n_modes) <= 200:
             raise ConfigError(f"flutter.n_modes: {self.n_modes!r} must be from 6 to 200")
@@ -408,7 +420,8 @@ class ReducedConfig:
             ("validation_fields", 5, 100),
         ):
             v = getattr(self, n)
-            if isinstance(v, bool) or int(v) != v or not lo <= int(v) <= hi:
+            w = _whole(v)
+            if w is None or not lo <= w <= hi:
                 raise ConfigError(f"reduced.{n}: {v!r} must be an integer from {lo} to {hi}")
             object.__setattr__(self, n, int(v))
         if 0 < self.flutter_modes < 2:

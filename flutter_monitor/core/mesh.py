@@ -40,7 +40,7 @@ class RectMesh:
                 raise ValueError(f"plate.{name}: {v!r} must be a finite length > 0")
         for name in ("nx", "ny"):
             v = getattr(self, name)
-            if int(v) != v or v < 1:
+            if not np.isfinite(v) or int(v) != v or v < 1:
                 raise ValueError(f"mesh.{name}: {v!r} must be an integer >= 1")
             object.__setattr__(self, name, int(v))
 

@@ -58,7 +58,7 @@ def sine_coefficients(model: PanelModel, modes: NDArray, max_wave: int = 12) -> 
         raise ValueError(
             f"modes: shape {np.shape(modes)} must be (n_free, n_modes) with n_free = {model.n_free}"
         )
-    if int(max_wave) != max_wave or max_wave < 1:
+    if not np.isfinite(max_wave) or int(max_wave) != max_wave or max_wave < 1:
         raise ValueError(f"max_wave: {max_wave!r} must be an integer >= 1")
     n_m = min(int(max_wave), mesh.nx - 1)
     n_n = min(int(max_wave), mesh.ny - 1)
