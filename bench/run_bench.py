@@ -58,6 +58,19 @@ def _conditions(n: int, seed: int = 1) -> list[FlightCondition]:
     return out
 
 
+def envelope_conditions(mon: FlutterMonitor, n: int, seed: int = 11) -> list[FlightCondition]:
+    """``n`` seeded conditions inside ``mon``'s certified envelope, every other one uniform."""
+    env = mon.certificate.envelope
+    rng = np.random.default_rng(seed)
+    out: list[FlightCondition] = []
+    while len(out) < n:
+        t_le = float(rng.uniform(env.t_min_c, env.t_max_c))
+        t_te = t_le if len(out) % 2 == 0 else float(rng.uniform(env.t_min_c, env.t_max_c))
+        if env.contains(t_le, t_te):
+            out.append(FlightCondition(rng.uniform(1.2, 6.0), rng.uniform(1e4, 2e5), t_le, t_te))
+    return out
+
+
 def _best_of(fn, repeat: int = 3) -> float:
     best = float("inf")
     for _ in range(repeat):
@@ -157,14 +170,7 @@ def thermal(n_updates: int, n_full: int) -> dict:
     mon = FlutterMonitor(cfg)
     pre = time.perf_counter() - t0
     free = FlutterMonitor(_panel(10))
-    env = mon.certificate.envelope
-    rng = np.random.default_rng(11)
-    conds = []
-    while len(conds) < n_updates:
-        t_le = float(rng.uniform(env.t_min_c, env.t_max_c))
-        t_te = t_le if len(conds) % 2 == 0 else float(rng.uniform(env.t_min_c, env.t_max_c))
-        if env.contains(t_le, t_te):
-            conds.append(FlightCondition(rng.uniform(1.2, 6.0), rng.uniform(1e4, 2e5), t_le, t_te))
+    conds = envelope_conditions(mon, n_updates)
     t_imm = _timed_updates(mon, conds)
     t_free = _timed_updates(free, conds)
     # The prestress part alone (reduced membrane, projected K_G, buckling factor).

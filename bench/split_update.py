@@ -21,24 +21,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
-from run_bench import _conditions, _panel  # noqa: E402
+from run_bench import _conditions, _panel, envelope_conditions  # noqa: E402
 
 from flutter_monitor.core import reduced  # noqa: E402
 from flutter_monitor.core.monitor import FlightCondition, FlutterMonitor  # noqa: E402
 from flutter_monitor.validation.study import map_panel  # noqa: E402
-
-
-def _immovable_conditions(mon: FlutterMonitor, n: int) -> list[FlightCondition]:
-    """Conditions inside the certified envelope (as run_bench.thermal)."""
-    env = mon.certificate.envelope
-    rng = np.random.default_rng(11)
-    out: list[FlightCondition] = []
-    while len(out) < n:
-        t_le = float(rng.uniform(env.t_min_c, env.t_max_c))
-        t_te = t_le if len(out) % 2 == 0 else float(rng.uniform(env.t_min_c, env.t_max_c))
-        if env.contains(t_le, t_te):
-            out.append(FlightCondition(rng.uniform(1.2, 6.0), rng.uniform(1e4, 2e5), t_le, t_te))
-    return out
 
 
 def split(mon: FlutterMonitor, conds: list[FlightCondition]) -> dict:
@@ -81,7 +68,7 @@ def main() -> None:
     out = {
         "updates": n,
         "free": split(free, _conditions(n)),
-        "immovable": split(immovable, _immovable_conditions(immovable, n)),
+        "immovable": split(immovable, envelope_conditions(immovable, n)),
     }
     print(json.dumps(out, indent=2))
 

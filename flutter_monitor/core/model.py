@@ -91,7 +91,7 @@ class PanelModel:
         """Panel length ``a`` [m] (streamwise)."""
         return self.config.plate.length_m
 
-    @property
+    @cached_property
     def omega_ref(self) -> float:
         """``sqrt(D_ref / (rho t a^4))`` [rad/s]: ``omega = omega_ref sqrt(kappa)``."""
         return float(np.sqrt(self.d_ref / (self.rho_t * self.length_m**4)))

@@ -236,9 +236,6 @@ class FlutterMonitor:
                     log.warning("robust margin: %s", self._robust_note)
         nx = self.model.mesh.nx
         self._s = np.arange(nx + 1) / nx
-        # Station i + h of column i: the (4, nx + 1) station values to (4, nx, 2) zones.
-        self._pairs = np.column_stack([np.arange(nx), np.arange(1, nx + 1)])
-        self._omega_ref = self.model.omega_ref
         # Sine coefficients are linear in the mode: those of the basis name any mode online.
         self._basis_sines = (
             None if self.reduced is None else sine_coefficients(self.model, self.reduced.basis)
@@ -318,8 +315,7 @@ class FlutterMonitor:
             to_zones = _same_zones
         props = model.material.properties(t_points)
         q_points = reduced_stiffness(props)
-        # The zone values (4, nx, 2): each column takes its two boundary stations.
-        zone_q = q_points[:, self._pairs] if field is None else q_points
+        zone_q = to_zones(q_points)
         extrapolated = bool(props.extrapolated.any())
         if extrapolated:
             warnings.append(
@@ -355,7 +351,7 @@ class FlutterMonitor:
             # are pointwise: taken at the stations, then shared by the zones.
             assert self._strains is not None and k_red is not None
             r_points = model.online_resultants(q_points, self._strains(t_points))
-            kg = reduced.prestress.geometric(zone_q, r_points[:, self._pairs])
+            kg = reduced.prestress.geometric(zone_q, to_zones(r_points))
             mu_buckle = buckling_factor(k_red, kg)
         elif reduced is not None:
             # Another field than the linear one (e.g. per column): the reduced membrane is
@@ -418,7 +414,7 @@ class FlutterMonitor:
                 hw = mode_half_waves(model, shapes[:, [modes[0] - 1, modes[1] - 1]])
                 return (int(hw[0, 0]), int(hw[0, 1])), (int(hw[1, 0]), int(hw[1, 1]))
 
-        omega_ref = self._omega_ref
+        omega_ref = model.omega_ref
         natural = omega_ref * np.sqrt(np.maximum(kappa[:N_REPORTED], 0.0)) / (2 * np.pi)
 
         # 3. The boundary, and 4. the frequencies at the current condition.
