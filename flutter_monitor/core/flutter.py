@@ -70,8 +70,8 @@ the optional ``natural`` coordinates, else the basis coordinates in ascending
 ``kappa``).
 
 With damping the problem is quadratic, solved in state space, and the onset
-is where the largest growth rate ``Re s`` crosses zero
-(:func:`damped_boundary`).
+is where the largest growth rate ``Re s`` crosses zero (:func:`damped_boundary`).
+The same discs, on the state-space pencil, certify that no growth exists below it.
 """
 
 from __future__ import annotations
@@ -238,12 +238,16 @@ def _inverse(x: NDArray) -> NDArray | None:
     return xi if info == 0 else None
 
 
-def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) -> _Sample | None:
-    """Diagonalise ``H(lam) = diag + lam A_hat`` and bound its eigenvalues nearby.
+def _similarity(h: NDArray, h1: NDArray, close_rel: float = _CLOSE) -> tuple | None:
+    """Diagonalise ``h`` and bound the eigenvalues of ``h + t h1`` near ``t = 0``.
 
-    See the module docstring; ``None`` for a numerically defective sample.
+    The first-order similarity of the module docstring, for any real matrices ``h`` and
+    ``h1`` ``(n, n)``: every eigenvalue of ``h + t h1`` lies, for ``|t| <= h_e``, in one of
+    the discs ``|z - mu_i - t b_i| <= nu + |t| a_i + t^2 g_i``. Eigenvalues closer than
+    ``close_rel`` (relative) keep their coupling first order (``a``). Returns ``(mu, b_full,
+    nu, a, g, h_e)`` with ``b_full = X^-1 h1 X`` ``(n, n)`` (``b_i`` its diagonal), or
+    ``None`` for a numerically defective ``h``.
     """
-    h = diag + lam * a_hat
     mu_c, x = _eig(h)
     assert x is not None
     if not math.isfinite(abs(mu_c.sum())):
@@ -263,7 +267,7 @@ def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) 
     if not math.isfinite(cond) or cond > 1e12:
         return None
     n = mu.size
-    mb = xi @ np.hstack([h @ x, a_hat @ x])
+    mb = xi @ np.hstack([h @ x, h1 @ x])
     m0, b = mb[:, :n], mb[:, n:]
     # Centres are the eigenvalues; everything else of X^-1 H X is round-off, radius nu.
     m0.flat[:: n + 1] -= mu
@@ -271,7 +275,7 @@ def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) 
     nu = (5.0 / 3.0) * float(np.abs(m0).sum(axis=1).max())
     dc = mu[None, :] - mu[:, None]
     am = np.abs(mu)
-    close = np.abs(dc) <= (0.5 * _CLOSE) * (am[:, None] + am[None, :])
+    close = np.abs(dc) <= (0.5 * close_rel) * (am[:, None] + am[None, :])
     b_close = b * close  # the diagonal and the coupling of close eigenvalues
     dc[close] = 1.0
     e = (b - b_close) / dc
@@ -282,7 +286,19 @@ def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) 
     g = f_rows + f_rows.max() / 3.0
     e_norm = float(np.abs(e).sum(axis=1).max())
     h_e = _NEUMANN / e_norm if e_norm > 0.0 else math.inf
-    h12, h3m = _disc_parts(mu, bd, nu, a_near, g, tol, kmax)
+    return mu, b, nu, a_near, g, h_e
+
+
+def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) -> _Sample | None:
+    """Diagonalise ``H(lam) = diag + lam A_hat`` and bound its eigenvalues nearby.
+
+    See the module docstring; ``None`` for a numerically defective sample.
+    """
+    sim = _similarity(diag + lam * a_hat, a_hat)
+    if sim is None:
+        return None
+    mu, b, nu, a_near, g, h_e = sim
+    h12, h3m = _disc_parts(mu, b.diagonal(), nu, a_near, g, tol, kmax)
     safe = _combine(mu, h12, h3m)
     worst = int(safe.argmin())
     return _Sample(lam, mu, b, nu, a_near, g, h_e, min(h_e, float(safe[worst])), worst, h12, h3m)
@@ -864,15 +880,13 @@ def _result(
     )
 
 
-def damped_eigenvalues(
-    kappa: NDArray, a_hat: NDArray, g_hat: NDArray, zeta: float, lam: float
-) -> NDArray:
-    """State-space eigenvalues ``s`` (nondimensional, ``s_dim = omega_ref s``), shape ``(2n,)``.
+def _state_pencil(
+    kappa: NDArray, a_hat: NDArray, g_hat: NDArray, zeta: float
+) -> tuple[NDArray, NDArray]:
+    """State-space matrices ``S_0, S_1`` ``(2n, 2n)`` with ``S(lam) = S_0 + lam S_1``.
 
-    Solves ``s^2 x + s (lam G_hat + C_s) x + (K + lam A_hat) x = 0``; ``G_hat`` is the
-    modal aerodynamic damping per unit ``lambda``. ``kappa`` is either the diagonal
-    ``(n,)`` of a K-diagonal basis or a full ``(n, n)`` stiffness; the structural damping
-    ``C_s = 2 zeta sqrt(K)`` (modal viscous damping ratio ``zeta``).
+    ``S(lam) = [[0, I], [-(K + lam A_hat), -(lam G_hat + C_s)]]`` (see
+    :func:`damped_eigenvalues` for the arguments).
     """
     kappa = np.asarray(kappa, dtype=float)
     if kappa.ndim == 1:
@@ -883,14 +897,69 @@ def damped_eigenvalues(
         w, v = np.linalg.eigh(0.5 * (kappa + kappa.T))
         cs = (v * (2.0 * zeta * np.sqrt(np.maximum(w, 0.0)))) @ v.T
     n = k0.shape[0]
-    k = k0 + lam * a_hat
-    c = lam * g_hat + cs
-    state = np.zeros((2 * n, 2 * n))
-    state[:n, n:] = np.eye(n)
-    state[n:, :n] = -k
-    state[n:, n:] = -c
-    s = np.linalg.eigvals(state)
+    s0 = np.zeros((2 * n, 2 * n))
+    s0[:n, n:] = np.eye(n)
+    s0[n:, :n] = -k0
+    s0[n:, n:] = -cs
+    s1 = np.zeros((2 * n, 2 * n))
+    s1[n:, :n] = -np.asarray(a_hat, dtype=float)
+    s1[n:, n:] = -np.asarray(g_hat, dtype=float)
+    return s0, s1
+
+
+def damped_eigenvalues(
+    kappa: NDArray, a_hat: NDArray, g_hat: NDArray, zeta: float, lam: float
+) -> NDArray:
+    """State-space eigenvalues ``s`` (nondimensional, ``s_dim = omega_ref s``), shape ``(2n,)``.
+
+    Solves ``s^2 x + s (lam G_hat + C_s) x + (K + lam A_hat) x = 0``; ``G_hat`` is the
+    modal aerodynamic damping per unit ``lambda``. ``kappa`` is either the diagonal
+    ``(n,)`` of a K-diagonal basis or a full ``(n, n)`` stiffness; the structural damping
+    ``C_s = 2 zeta sqrt(K)`` (modal viscous damping ratio ``zeta``).
+    """
+    s0, s1 = _state_pencil(kappa, a_hat, g_hat, zeta)
+    s = np.linalg.eigvals(s0 + lam * s1)
     return s[np.argsort(np.abs(s.imag))]
+
+
+#: Relative width of the bracket in which the damped search locates the onset
+#: (:func:`damped_boundary`): no onset lies below ``lambda_cr - _DAMPED_RTOL *
+#: max(lambda_cr, _DAMPED_SCALE * lambda_max)``.
+_DAMPED_RTOL = 1e-4
+#: Below ``_DAMPED_SCALE * lambda_max`` the bracket is absolute.
+_DAMPED_SCALE = 1e-3
+#: Budget of eigenproblems of the damped search before it gives up the certificate.
+_DAMPED_BUDGET = 500
+
+
+def _growth_reach(sim: tuple, thr: float, w: float, sign: float = 1.0) -> float:
+    """Largest ``h >= 0`` over which every disc of ``sim`` (:func:`_similarity`) is safe.
+
+    The disc at ``lambda + sign h`` is ``|z - mu_i - sign h b_i| <= nu + h a_i + h^2 g_i``
+    (``sign`` ``+1`` ahead, ``-1`` behind). It is safe when ``Re z <= thr`` for all its
+    points (no growth), or ``|z| > w`` for all of them (outside the trust window). Both
+    are sublevel sets of a convex quadratic in ``h``, so each holds on an interval ``[0,
+    h_i]``; the reach is ``min(h_e, min_i h_i)`` (``-inf`` when a disc is unsafe at ``h =
+    0``).
+    """
+    mu, b, nu, a, g, h_e = sim
+    bd = b.diagonal()
+    mu = np.asarray(mu, dtype=complex)
+    # Growth: (Re mu - thr + nu) + h (sign Re b + a) + h^2 g <= 0.
+    c = thr - nu - mu.real
+    beta = sign * bd.real + a
+    cp = np.maximum(c, 0.0)
+    sq = np.sqrt(beta * beta + 4.0 * g * cp)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        grow = np.where(
+            beta >= 0.0,
+            2.0 * cp / np.maximum(beta + sq, 1e-300),
+            np.where(g > 0.0, (-beta + sq) / (2.0 * g), np.inf),
+        )
+    grow[c < 0.0] = -np.inf
+    # Window: |mu| - w - nu - h (|b| + a) - h^2 g > 0.
+    out = _quad_reach(g, np.abs(bd) + a, np.abs(mu) - w - nu)
+    return float(min(h_e, np.maximum(grow, out).min()))
 
 
 def damped_boundary(
@@ -901,25 +970,90 @@ def damped_boundary(
     lambda_max: float,
     n_grid: int = 24,
     kappa_max: float | None = None,
+    max_evaluations: int = _DAMPED_BUDGET,
 ) -> FlutterResult:
-    """Smallest ``lambda`` where the largest growth rate ``Re s`` turns positive.
+    """Find the smallest ``lambda`` where the largest growth rate ``Re s`` turns positive.
 
-    A growth rate counts as positive above ``1e-9 sqrt(max kappa)``, so the
-    marginal ``Re s = 0`` of the undamped structure at ``lambda = 0`` is no onset.
+    A growth rate counts as positive above ``1e-9 sqrt(max kappa)``, so the marginal
+    ``Re s = 0`` of the undamped structure at ``lambda = 0`` is no onset. Only
+    eigenvalues with ``|s|^2 <= kappa_max`` count (the trust window).
+
+    **Guarantee.** The search marches from ``lambda = 0`` on the state-space pencil
+    ``S_0 + lambda S_1`` (:func:`_state_pencil`): at each sample the discs of
+    :func:`_similarity` enclose every eigenvalue for a step ``h`` ahead, and the next
+    sample is placed where one of them could first reach ``Re z > 0`` inside the window
+    (:func:`_growth_reach`). So no growth exists anywhere below the last sample, however
+    narrow the unstable interval. Where the reach collapses (the onset, or a
+    near-coalescence the discs cannot resolve) the growth rate is evaluated
+    ``_DAMPED_RTOL`` ahead: if it is positive there, the onset is bracketed and located
+    by Brent's method, with no onset more than ``_DAMPED_RTOL`` (relative) below the
+    reported ``lambda_cr``. Otherwise, or when ``max_evaluations`` is spent, the onset is
+    located on a grid of ``n_grid`` points per range refined by Brent's method, and the
+    result says ``certified = False``: an unstable interval narrower than the grid
+    spacing could lie below it.
     """
-    kappa = np.asarray(kappa, dtype=float)
-    diag = np.diag(kappa) if kappa.ndim == 2 else kappa
-    tol = 1e-9 * float(np.sqrt(np.max(np.abs(diag))))
-    kmax = float("inf") if kappa_max is None else float(kappa_max)
+    s0, s1 = _state_pencil(kappa, a_hat, g_hat, zeta)
+    n = s0.shape[0] // 2
+    tol = 1e-9 * float(np.sqrt(np.max(np.abs(-s0[n:, :n].diagonal()))))
+    kmax = math.inf if kappa_max is None else float(kappa_max)
+    w = math.sqrt(kmax)
+    lam_max = float(lambda_max)
     counter = [0]
 
     def growth(lam: float) -> float:
         counter[0] += 1
-        s = damped_eigenvalues(kappa, a_hat, g_hat, zeta, lam)
+        s = np.linalg.eigvals(s0 + lam * s1)
         s = s[np.abs(s) ** 2 <= kmax]  # trust window, as for the undamped search
-        return float(np.max(s.real)) - tol
+        return float(np.max(s.real)) - tol if s.size else -math.inf
 
-    est = two_mode_estimate(diag, a_hat)
+    def onset(root: float, certified: bool) -> FlutterResult:
+        s = np.linalg.eigvals(s0 + root * s1)
+        s = s[np.abs(s) ** 2 <= kmax]
+        unstable = s[np.argmax(s.real)] if s.size else math.nan
+        return FlutterResult(
+            True, float(root), float(abs(unstable) ** 2), None, lam_max, counter[0], certified
+        )
+
+    scale = _DAMPED_SCALE * lam_max
+    cert = 0.0  # no growth on [0, cert]
+    while counter[0] < max_evaluations:
+        if cert >= lam_max:
+            return FlutterResult(False, math.nan, math.nan, None, lam_max, counter[0], True)
+        counter[0] += 1
+        sim = _similarity(s0 + cert * s1, s1)
+        if sim is None:
+            break
+        r = _growth_reach(sim, tol, w)
+        if r > 0.1 * _DAMPED_RTOL * max(cert, scale):
+            cert = min(cert + r, lam_max)
+            continue
+        if cert == 0.0 and growth(0.0) > 0.0:
+            return FlutterResult(True, 0.0, math.nan, None, lam_max, counter[0])
+        # The reach has collapsed: is the onset just ahead?
+        ahead = min(cert + _DAMPED_RTOL * max(cert, scale), lam_max)
+        if ahead > cert and growth(ahead) > 0.0:
+            root = brentq(growth, cert, ahead, xtol=1e-12 * ahead, rtol=1e-12, maxiter=100)
+            return onset(root, True)
+        break
+    grid = _damped_grid(growth, a_hat, s0, lam_max, n_grid)
+    return (
+        onset(grid, False)
+        if math.isfinite(grid)
+        else FlutterResult(False, math.nan, math.nan, None, lam_max, counter[0], False)
+    )
+
+
+def _damped_grid(
+    growth: Callable[[float], float], a_hat: NDArray, s0: NDArray, lambda_max: float, n_grid: int
+) -> float:
+    """Locate the first sign change of ``growth`` on a grid refined by Brent's method.
+
+    ``n_grid`` points up to twice the two-mode estimate and ``n_grid`` beyond it; ``0``
+    when the growth is positive just above 0, ``nan`` when no sign change is found. Not
+    certified: an unstable interval between two grid points is missed.
+    """
+    n = s0.shape[0] // 2
+    est = two_mode_estimate(-s0[n:, :n].diagonal(), a_hat)
     hi = min(lambda_max, 2.0 * est) if np.isfinite(est) else lambda_max
     grid = np.concatenate(
         [
@@ -934,12 +1068,7 @@ def damped_boundary(
             if lo == 0.0:
                 lo = 1e-9 * lam
                 if growth(lo) > 0.0:
-                    return FlutterResult(True, 0.0, float("nan"), None, lambda_max, counter[0])
-            root = brentq(growth, lo, lam, xtol=1e-12 * lam, rtol=1e-12, maxiter=100)
-            s = damped_eigenvalues(kappa, a_hat, g_hat, zeta, root)
-            unstable = s[np.argmax(s.real)]
-            return FlutterResult(
-                True, float(root), float(abs(unstable) ** 2), None, lambda_max, counter[0]
-            )
+                    return 0.0
+            return float(brentq(growth, lo, lam, xtol=1e-12 * lam, rtol=1e-12, maxiter=100))
         prev = lam
-    return FlutterResult(False, float("nan"), float("nan"), None, lambda_max, counter[0])
+    return math.nan

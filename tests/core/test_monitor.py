@@ -214,6 +214,7 @@ def test_structural_damping_destabilisation_paradox(default_panel, zeta):
     r = FlutterMonitor(cfg).update(cond)
     f = FlutterMonitor(cfg, solver="full").update(cond)
     assert r.valid and r.damping_ratios is not None
+    assert r.search_certified and f.search_certified  # the damped search's discs
     np.testing.assert_allclose(r.damping_ratios, zeta, rtol=0.01)
     assert abs(r.lambda_cr / f.lambda_cr - 1) < 1e-3
     assert 0.80 < r.lambda_cr / und.lambda_cr < 0.90
@@ -226,5 +227,6 @@ def test_aerodynamic_damping_raises_onset_slightly(default_panel):
     r = FlutterMonitor(cfg).update(cond)
     f = FlutterMonitor(cfg, solver="full").update(cond)
     assert 0.0 < r.lambda_cr / und.lambda_cr - 1 < 0.05
+    assert r.search_certified and f.search_certified  # the damped search's discs
     assert abs(r.lambda_cr / f.lambda_cr - 1) < 1e-3
     assert np.all(r.damping_ratios > 0)

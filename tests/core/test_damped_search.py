@@ -1,0 +1,145 @@
+"""The damped flutter search (growth-rate boundary, Eq 17-18) against a brute-force scan.
+
+``damped_boundary`` marches with enclosing discs of the state-space eigenvalues, so an
+unstable interval cannot fall between its samples; where its certificate cannot be
+completed it says ``certified = False``. The oracle scans the largest growth rate on a
+fine grid of the same state-space problem and refines the first sign change by
+bisection.
+
+* A hand-made problem with a narrow unstable interval (a pair that coalesces and
+  separates again well below the two-mode estimate): found, certified, at the oracle's
+  onset; a search on a grid of the two-mode estimate (the previous method, kept as the
+  uncertified fallback) reports an onset six times too late.
+* Seeded random modal problems (``tests/random_problems.py``, with aerodynamic and
+  structural damping added): every certified result agrees with the oracle.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+import pytest
+from random_problems import family, random_modal_problem
+
+from flutter_monitor.core.flutter import _damped_grid, _state_pencil, damped_boundary
+
+#: The oracle's grid points, and the agreement asked of a certified result.
+N_SCAN = 3000
+RTOL = 1e-6
+
+
+def _growth_fn(kappa, a_hat, g_hat, zeta, kappa_max=math.inf):
+    s0, s1 = _state_pencil(kappa, a_hat, g_hat, zeta)
+    thr = 1e-9 * math.sqrt(float(np.max(kappa)))
+
+    def growth(lam: float) -> float:
+        s = np.linalg.eigvals(s0 + lam * s1)
+        s = s[np.abs(s) ** 2 <= kappa_max]
+        return float(np.max(s.real)) - thr if s.size else -math.inf
+
+    return growth, s0, s1, thr
+
+
+def oracle(kappa, a_hat, g_hat, zeta, lambda_max, kappa_max=math.inf) -> float:
+    """First ``lambda`` of positive growth on a fine scan, refined by bisection (``nan``
+    when none up to ``lambda_max``)."""
+    growth, s0, s1, thr = _growth_fn(kappa, a_hat, g_hat, zeta, kappa_max)
+    lam = np.linspace(0.0, lambda_max, N_SCAN + 1)
+    s = np.linalg.eigvals(s0[None] + lam[:, None, None] * s1[None])
+    re = np.where(np.abs(s) ** 2 <= kappa_max, s.real, -np.inf).max(axis=1) - thr
+    pos = np.flatnonzero(re > 0.0)
+    if not pos.size:
+        return math.nan
+    k = int(pos[0])
+    if k == 0:
+        return 0.0
+    lo, hi = float(lam[k - 1]), float(lam[k])
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        lo, hi = (lo, mid) if growth(mid) > 0.0 else (mid, hi)
+    return hi
+
+
+def _bubble(g: float, zeta: float = 0.0):
+    """Modes 1 and 2 coalesce near lambda = 0.19 and separate again near 0.21; mode 3
+    couples to mode 1 far later. Two-mode estimate 5, so a 24-point grid steps 0.42."""
+    kappa = np.array([1.0, 1.2, 5.0])
+    c = 0.02
+    a_hat = np.array([[0.0, c, 0.3], [-c, -1.0, 0.0], [-0.3, 0.0, 0.0]])
+    return kappa, a_hat, g * np.eye(3), zeta, 50.0
+
+
+@pytest.mark.parametrize("g", [0.002, 0.004, 0.01], ids=["g2e-3", "g4e-3", "g1e-2"])
+def test_narrow_unstable_interval_is_found(g):
+    kappa, a_hat, g_hat, zeta, lam_max = _bubble(g)
+    ref = oracle(kappa, a_hat, g_hat, zeta, 2.0)
+    assert 0.19 < ref < 0.2
+    res = damped_boundary(kappa, a_hat, g_hat, zeta, lam_max)
+    assert res.found and res.certified
+    assert res.lambda_cr == pytest.approx(ref, rel=RTOL)
+    # The grid alone steps over the interval and reports a later onset.
+    growth, s0, _, _ = _growth_fn(kappa, a_hat, g_hat, zeta)
+    assert _damped_grid(growth, a_hat, s0, lam_max, 24) > 5.0 * ref
+
+
+def test_undamped_marginal_problem_is_not_vouched_for():
+    """With no damping at all every eigenvalue sits on the imaginary axis below the
+    onset: no disc can certify a step, so the result says so."""
+    kappa, a_hat, g_hat, zeta, lam_max = _bubble(0.0)
+    res = damped_boundary(kappa, a_hat, g_hat, zeta, lam_max)
+    assert not res.certified
+
+
+#: Seeds of random_problems.py used here: every family (``seed % 10``) four or five times.
+SEEDS = range(3, 300, 7)
+
+
+@functools.cache
+def damped_problem(seed: int):
+    """Random modal problem ``seed`` with modal aerodynamic damping ``g I`` per unit
+    lambda (modal damping ratio 0.05-2.5 % at the two-mode estimate) and, for odd
+    seeds, structural damping ``zeta = 0.005``."""
+    kappa, a_hat, lambda_max, kappa_max = random_modal_problem(seed)
+    rng = np.random.default_rng([7, seed])
+    p = a_hat * a_hat.T
+    iu = np.triu_indices(kappa.size, 1)
+    neg = p[iu] < 0.0
+    est = (
+        float(np.min(np.abs(kappa[iu[1]] - kappa[iu[0]])[neg] / (2 * np.sqrt(-p[iu][neg]))))
+        if np.any(neg)
+        else lambda_max
+    )
+    ratio = 10.0 ** rng.uniform(-3.3, -1.6)
+    g = 2.0 * ratio * math.sqrt(float(kappa[0])) / max(est, 1e-12)
+    zeta = 0.005 if seed % 2 else 0.0
+    return kappa, a_hat, g * np.eye(kappa.size), zeta, lambda_max, kappa_max
+
+
+@functools.cache
+def _search(seed: int):
+    kappa, a_hat, g_hat, zeta, lambda_max, kappa_max = damped_problem(seed)
+    return damped_boundary(kappa, a_hat, g_hat, zeta, lambda_max, kappa_max=kappa_max)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", SEEDS, ids=[f"s{s}-{family(s)}" for s in SEEDS])
+def test_certified_damped_search_matches_oracle(seed):
+    kappa, a_hat, g_hat, zeta, lambda_max, kappa_max = damped_problem(seed)
+    res = _search(seed)
+    if not res.certified:
+        pytest.skip(f"not certified (said so): {res}")
+    ref = oracle(kappa, a_hat, g_hat, zeta, lambda_max, kappa_max)
+    where = f"family={family(seed)} n={kappa.size} zeta={zeta}: search {res}, oracle {ref}"
+    assert res.found == math.isfinite(ref), where
+    if res.found:
+        assert abs(res.lambda_cr - ref) <= max(RTOL * ref, 1e-9 * lambda_max), where
+
+
+@pytest.mark.slow
+def test_most_random_damped_problems_certify():
+    certified = [s for s in SEEDS if _search(s).certified]
+    assert len(certified) >= 0.8 * len(SEEDS), (len(certified), len(SEEDS))
