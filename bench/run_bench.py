@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from flutter_monitor.core.analysis import flutter_analysis, natural_modes  # noqa: E402
-from flutter_monitor.core.config import MeshConfig, load_config  # noqa: E402
+from flutter_monitor.core.config import DampingConfig, MeshConfig, load_config  # noqa: E402
 from flutter_monitor.core.flutter import coalescence_boundary  # noqa: E402
 from flutter_monitor.core.laminate import reduced_stiffness  # noqa: E402
 from flutter_monitor.core.membrane import buckling_factor  # noqa: E402
@@ -403,6 +403,36 @@ def robust(n: int, n_updates: int) -> dict:
     }
 
 
+def damped(n: int, n_updates: int) -> dict:
+    """``update`` with damping (aerodynamic, and aerodynamic with 1 % structural) against
+    the undamped ``update`` of the same panel, interleaved on the same conditions: the
+    damped boundary's certified march (``flutter.damped_boundary``) and how often it
+    certifies."""
+    base = _panel(n)
+    plain = FlutterMonitor(base)
+    mons = {
+        "aerodynamic": FlutterMonitor(replace(base, damping=DampingConfig(aerodynamic=True))),
+        "aerodynamic_and_structural_1pc": FlutterMonitor(
+            replace(base, damping=DampingConfig(aerodynamic=True, structural_ratio=0.01))
+        ),
+    }
+    conds = _conditions(n_updates, seed=15)
+    times: dict[str, list[float]] = {"undamped": [], **{k: [] for k in mons}}
+    certified = {k: 0 for k in mons}
+    for c in conds:
+        times["undamped"].append(plain.update(c).compute_time_s)
+        for k, m in mons.items():
+            r = m.update(c)
+            times[k].append(r.compute_time_s)
+            certified[k] += bool(r.search_certified)
+    out: dict = {"mesh": f"{n}x{n}", "updates": len(conds)}
+    for k, t in times.items():
+        out[f"{k}_update_median_ms"] = round(float(np.median(t)) * 1e3, 4)
+    for k in mons:
+        out[f"{k}_certified_share"] = round(certified[k] / len(conds), 3)
+    return out
+
+
 #: Issue 11's targets for the restrained-edge update on the default 10 x 10 laminate.
 THERMAL_TARGETS = {"thermal_update_median_ms_10x10": 1.0, "thermal_update_p99_ms_10x10": 3.0}
 
@@ -420,6 +450,7 @@ def main() -> int:
     p.add_argument(
         "--robust-only", action="store_true", help="only the robust-bound timing (issue 14)"
     )
+    p.add_argument("--damped-only", action="store_true", help="only the damped-boundary timing")
     p.add_argument(
         "--thermal-only",
         action="store_true",
@@ -429,6 +460,10 @@ def main() -> int:
     if args.robust_only:
         _single_threaded()
         print(json.dumps({"robust": robust(10, 300), "targets": {"robust_over_plain": 2.0}}))
+        return 0
+    if args.damped_only:
+        _single_threaded()
+        print(json.dumps({"damped": damped(10, 300)}, indent=2))
         return 0
     if args.thermal_only:
         _single_threaded()
@@ -451,6 +486,7 @@ def main() -> int:
         ],
         "robust": robust(10, 300 if args.quick else 1000),
         "thermal": thermal(300 if args.quick else 1000, 10 if args.quick else 20),
+        "damped": damped(10, 100 if args.quick else 300),
         "precompute_memory": [memory(n) for n in sizes],
         "online_random_panels": online_random_panels(10 if args.quick else 40, 50),
     }
