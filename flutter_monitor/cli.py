@@ -27,9 +27,16 @@ log = logging.getLogger(__name__)
 
 
 def _analyze(args: argparse.Namespace) -> int:
-    from .core.analysis import SingularPanelError, beta_of_mach, flutter_analysis
+    from .core.analysis import (
+        SingularPanelError,
+        beta_of_mach,
+        damped_flutter,
+        flutter_analysis,
+        full_aero_damping,
+    )
     from .core.boundary import UnsupportedPanelError
     from .core.config import ConfigError, load_config
+    from .core.flutter import damped_eigenvalues
     from .core.margin import flight_margins
     from .core.materials import MaterialRangeError
     from .core.model import PanelModel
@@ -50,35 +57,7 @@ def _analyze(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 2
-    t0 = cfg.material.temperatures_c[0]
-    t_le = t0 if args.t_le is None else args.t_le
-    t_te = t_le if args.t_te is None else args.t_te
-    try:
-        model = PanelModel(cfg)
-        field = LinearField(t_le, t_te)
-        fa = flutter_analysis(model, field)
-    except (UnsupportedPanelError, SingularPanelError, MaterialRangeError, ValueError) as exc:
-        print(f"flutter-monitor: analysis failed: {exc}", file=sys.stderr)
-        return 3
-    res = fa.flutter
-    out: dict[str, Any] = {  # the JSON object of --json
-        "config": str(args.config),
-        "t_leading_c": t_le,
-        "t_trailing_c": t_te,
-        "d_ref_nm": model.d_ref,
-        "flutter_found": res.found,
-        "lambda_cr": res.lambda_cr if res.found else None,
-        "kappa_cr": res.kappa_cr if res.found else None,
-        "coalescing_modes": list(res.modes) if res.modes else None,
-        "coalescing_half_waves": None,
-        "search_certified": res.certified,
-        "lambda_max": res.lambda_max,
-        "kappa": fa.kappa.tolist(),
-        "natural_frequencies_hz": fa.natural_frequencies_hz.tolist(),
-        "half_waves": half_waves(model, fa.natural_shapes).tolist(),
-    }
-    if res.modes:
-        out["coalescing_half_waves"] = [out["half_waves"][j - 1] for j in res.modes]
+    beta = math.nan
     if args.mach is not None:
         try:
             beta = beta_of_mach(args.mach, cfg.aero.beta)
@@ -90,11 +69,64 @@ def _analyze(args: argparse.Namespace) -> int:
                 "flutter-monitor: --dynamic-pressure must be a finite value > 0 Pa", file=sys.stderr
             )
             return 2
+    damped = cfg.damping.enabled
+    if damped and cfg.damping.aerodynamic and args.mach is None:
+        print(
+            "flutter-monitor: damping.aerodynamic is true, so the damped flutter boundary "
+            "depends on the Mach number: give --mach and --dynamic-pressure",
+            file=sys.stderr,
+        )
+        return 2
+    t0 = cfg.material.temperatures_c[0]
+    t_le = t0 if args.t_le is None else args.t_le
+    t_te = t_le if args.t_te is None else args.t_te
+    try:
+        model = PanelModel(cfg)
+        field = LinearField(t_le, t_te)
+        fa = flutter_analysis(model, field)
+        # With a damping section the boundary is the node's: the damped one (Eq 17-18).
+        res = damped_flutter(model, fa, args.mach) if damped else fa.flutter
+    except (UnsupportedPanelError, SingularPanelError, MaterialRangeError, ValueError) as exc:
+        print(f"flutter-monitor: analysis failed: {exc}", file=sys.stderr)
+        return 3
+    out: dict[str, Any] = {  # the JSON object of --json
+        "config": str(args.config),
+        "t_leading_c": t_le,
+        "t_trailing_c": t_te,
+        "d_ref_nm": model.d_ref,
+        "flutter_found": res.found,
+        "lambda_cr": res.lambda_cr if res.found else None,
+        "kappa_cr": res.kappa_cr if res.found else None,
+        "coalescing_modes": list(res.modes) if res.modes else None,
+        "coalescing_half_waves": None,
+        "search_certified": res.certified,
+        "boundary": "damped" if damped else "undamped",
+        "lambda_max": res.lambda_max,
+        "kappa": fa.kappa.tolist(),
+        "natural_frequencies_hz": fa.natural_frequencies_hz.tolist(),
+        "half_waves": half_waves(model, fa.natural_shapes).tolist(),
+    }
+    if res.modes:
+        out["coalescing_half_waves"] = [out["half_waves"][j - 1] for j in res.modes]
+    if args.mach is not None:
         q = args.dynamic_pressure
         lam = model.lambda_from_q(q, beta)
         fm = flight_margins(model, res, q, beta)
-        mu = fa.aeroelastic_kappa(lam)
-        freqs = model.omega_ref * np.sqrt(mu.astype(complex)).real / (2 * np.pi)
+        if damped:
+            s = damped_eigenvalues(
+                fa.kappa_basis,
+                fa.a_hat,
+                full_aero_damping(model, fa, args.mach),
+                cfg.damping.structural_ratio,
+                lam,
+            )
+            s = s[s.imag >= 0]
+            s = s[np.argsort(s.imag)]
+            freqs = model.omega_ref * s.imag / (2 * np.pi)
+            out["damping_ratios"] = (-s.real / np.maximum(np.abs(s), 1e-300))[:12].tolist()
+        else:
+            mu = fa.aeroelastic_kappa(lam)
+            freqs = model.omega_ref * np.sqrt(mu.astype(complex)).real / (2 * np.pi)
         out.update(
             mach=args.mach,
             dynamic_pressure_pa=q,
@@ -152,6 +184,7 @@ def _analyze(args: argparse.Namespace) -> int:
             f"{tuple(waves[1])} coalesce"
             if res.modes
             else f"flutter: lambda_cr = {res.lambda_cr:.3f}"
+            + (" (damped: where the largest growth rate turns positive)" if damped else "")
         )
         if not res.certified:
             print("warning: the search could not certify that no earlier onset exists")

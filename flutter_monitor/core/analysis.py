@@ -20,7 +20,12 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-from .flutter import FlutterResult, aeroelastic_eigenvalues, coalescence_boundary
+from .flutter import (
+    FlutterResult,
+    aeroelastic_eigenvalues,
+    coalescence_boundary,
+    damped_boundary,
+)
 from .model import PanelModel
 from .thermal import TemperatureField, UniformField
 
@@ -37,6 +42,8 @@ __all__ = [
     "orthonormal_ritz",
     "natural_modes",
     "buckling_modes",
+    "damped_flutter",
+    "full_aero_damping",
     "thermal_buckling_factor",
     "uniform_buckling_temperature",
 ]
@@ -129,6 +136,38 @@ def modal_aero_damping(
     factor = aero_damping_factor(mach, speed_of_sound, form)
     ca = modes.T @ (model.aero_damping @ modes)
     return (model.d_ref / model.length_m**3) * factor * ca / model.omega_ref
+
+
+def full_aero_damping(model: PanelModel, fa: FlutterAnalysis, mach: float | None) -> NDArray:
+    """Compute the modal aerodynamic damping per unit ``lambda`` of ``fa``'s basis, ``(n, n)``.
+
+    Zeros without ``damping.aerodynamic``; with it ``mach`` is required (Eq 17-18 depend on
+    it) and :func:`modal_aero_damping` of ``fa.modes``.
+    """
+    cfg = model.config
+    if not cfg.damping.aerodynamic:
+        return np.zeros_like(fa.a_hat)
+    if mach is None:
+        raise ValueError("damping.aerodynamic is on: the damped boundary needs the Mach number")
+    return modal_aero_damping(model, fa.modes, mach, cfg.aero.speed_of_sound_m_s, cfg.aero.beta)
+
+
+def damped_flutter(model: PanelModel, fa: FlutterAnalysis, mach: float | None) -> FlutterResult:
+    """Find the damped boundary (Eq 17-18) of the full path's modal problem ``fa``.
+
+    :func:`~flutter_monitor.core.flutter.damped_boundary` with the config's ``damping``
+    section, as the monitor's full path computes it (trust window: the highest structural
+    mode); ``mach`` is needed with ``damping.aerodynamic``.
+    """
+    cfg = model.config
+    return damped_boundary(
+        fa.kappa_basis,
+        fa.a_hat,
+        full_aero_damping(model, fa, mach),
+        cfg.damping.structural_ratio,
+        cfg.flutter.lambda_max,
+        kappa_max=float(fa.kappa[-1]),
+    )
 
 
 def thermal_buckling_factor(model: PanelModel, field: TemperatureField) -> float:

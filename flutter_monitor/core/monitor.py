@@ -51,7 +51,7 @@ from .analysis import (
     aero_damping_factor,
     beta_of_mach,
     flutter_analysis,
-    modal_aero_damping,
+    full_aero_damping,
     thermal_buckling_factor,
 )
 from .config import MonitorConfig, PanelConfig, load_config
@@ -403,11 +403,7 @@ class FlutterMonitor:
             kappa, kappa_f, a_hat = fa.kappa, fa.kappa_basis, fa.a_hat
             k_w, a_w = np.diag(kappa_f), a_hat
             kappa_trust = float(fa.kappa[-1])
-            g_hat = g_w = None
-            if damped:
-                g_hat = g_w = modal_aero_damping(
-                    model, fa.modes, float(c.mach), cfg.aero.speed_of_sound_m_s, cfg.aero.beta
-                )
+            g_hat = g_w = full_aero_damping(model, fa, float(c.mach)) if damped else None
             shapes = fa.natural_shapes
 
             def waves_of(modes: tuple[int, int]) -> tuple[tuple[int, int], tuple[int, int]]:

@@ -149,6 +149,47 @@ def test_analyze_json_matches_library(default_panel):
     assert doc["margin"] == pytest.approx(q_cr / 40000 - 1, rel=1e-9)
 
 
+def _damping(aerodynamic: bool, structural_ratio: float):
+    def edit(params):
+        params["damping"] = {"aerodynamic": aerodynamic, "structural_ratio": structural_ratio}
+
+    return edit
+
+
+@pytest.mark.parametrize(
+    ("aerodynamic", "zeta"), [(False, 0.02), (True, 0.0)], ids=["structural-2pc", "aero"]
+)
+def test_analyze_with_damping_gives_the_node_boundary(tmp_path, aerodynamic, zeta):
+    """With a damping section, analyze reports the damped boundary the monitor reports
+    (structural damping lowers it ~15 % on this panel: the destabilisation paradox), not
+    the undamped one."""
+    from flutter_monitor import FlightCondition, FlutterMonitor
+
+    path = _write(tmp_path, _damping(aerodynamic, zeta))
+    args = ("analyze", str(path), "--mach", "3", "--dynamic-pressure", "40000", "--json")
+    out = _cli(*args)
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    cfg = load_config(path).panel
+    cond = FlightCondition(3.0, 4e4, 20.0, 20.0)
+    full = FlutterMonitor(cfg, solver="full").update(cond)
+    assert doc["boundary"] == "damped" and doc["search_certified"] and full.search_certified
+    assert doc["lambda_cr"] == pytest.approx(full.lambda_cr, rel=1e-9)
+    assert doc["margin"] == pytest.approx(full.margin, rel=1e-9)
+    assert doc["frequencies_hz"][:6] == pytest.approx(list(full.frequencies_hz), rel=1e-9)
+    assert doc["damping_ratios"][:6] == pytest.approx(list(full.damping_ratios), rel=1e-6)
+    und = flutter_analysis(PanelModel(cfg), UniformField(20.0)).flutter.lambda_cr
+    ratio = doc["lambda_cr"] / und
+    assert (0.80 < ratio < 0.90) if not aerodynamic else (1.0 < ratio < 1.05)
+
+
+def test_analyze_with_aerodynamic_damping_needs_the_mach_number(tmp_path):
+    out = _cli("analyze", str(_write(tmp_path, _damping(True, 0.0))))
+    assert out.returncode == 2
+    assert "damping.aerodynamic" in out.stderr and "--mach" in out.stderr
+    assert "Traceback" not in out.stderr
+
+
 def test_analyze_default_temperature_and_text_output():
     out = _cli("analyze", str(DEFAULT_YAML))
     assert out.returncode == 0, out.stderr
