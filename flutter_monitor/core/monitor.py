@@ -64,7 +64,7 @@ from .membrane import ThermalStrainTable, buckling_factor
 from .model import PanelModel
 from .modeshape import dominant_half_waves, sine_coefficients
 from .modeshape import half_waves as mode_half_waves
-from .reduced import Certificate, ReducedModel, build_certified_model
+from .reduced import DAMPED_SCOPE_NOTE, Certificate, ReducedModel, build_certified_model
 from .robust import RobustBound, RobustPieces, accuracy_note, build_pieces, robust_bound
 from .thermal import LinearField, TemperatureField
 
@@ -247,6 +247,8 @@ class FlutterMonitor:
         log.info("flutter monitor (%s) precomputed in %.3f s", solver, self.precompute_time_s)
         if self.certificate is not None:
             log.info("online engine %s", self.certificate.summary())
+            if config.damping.enabled:
+                log.warning("damping is on: %s", DAMPED_SCOPE_NOTE)
 
     @classmethod
     def from_config(

@@ -90,6 +90,11 @@ log = logging.getLogger(__name__)
 
 #: Natural frequencies compared by the certification (and reported by the monitor).
 N_CERTIFIED_FREQUENCIES = 6
+#: What the certificate does not cover when the monitor runs with a ``damping`` section.
+DAMPED_SCOPE_NOTE = (
+    "the certificate holds for the undamped boundary: the reduced engine's damped boundary "
+    "is not certified against the full path (monitor.solver: full computes it there)"
+)
 #: Buckling modes per training field among the snapshots (restrained in-plane edges).
 N_BUCKLING_MODES = 3
 #: With restrained in-plane edges the envelope stops at this share of the uniform

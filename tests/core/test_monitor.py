@@ -13,6 +13,8 @@ from flutter_monitor.core.analysis import flutter_analysis
 from flutter_monitor.core.config import DampingConfig, ThermalConfig
 from flutter_monitor.core.model import PanelModel
 from flutter_monitor.core.monitor import FlightCondition, FlutterMonitor, Status
+from flutter_monitor.core.reduced import DAMPED_SCOPE_NOTE
+from flutter_monitor.core.report_values import report_values
 from flutter_monitor.core.thermal import ColumnField, UniformField
 
 
@@ -230,3 +232,6 @@ def test_aerodynamic_damping_raises_onset_slightly(default_panel):
     assert r.search_certified and f.search_certified  # the damped search's discs
     assert abs(r.lambda_cr / f.lambda_cr - 1) < 1e-3
     assert np.all(r.damping_ratios > 0)
+    # The certificate is the undamped boundary's, and the diagnostics say so.
+    assert report_values(r)["certificate_note"] == DAMPED_SCOPE_NOTE
+    assert "certificate_note" not in report_values(und)
