@@ -41,6 +41,7 @@ def _analyze(args: argparse.Namespace) -> int:
     from .core.materials import MaterialRangeError
     from .core.model import PanelModel
     from .core.modeshape import half_waves
+    from .core.monitor import LOW_MACH_WARNING
     from .core.thermal import LinearField
 
     try:
@@ -69,6 +70,12 @@ def _analyze(args: argparse.Namespace) -> int:
                 "flutter-monitor: --dynamic-pressure must be a finite value > 0 Pa", file=sys.stderr
             )
             return 2
+        if args.mach < LOW_MACH_WARNING:  # as the monitor warns
+            print(
+                f"flutter-monitor: warning: mach {args.mach:.3g} < {LOW_MACH_WARNING}: piston "
+                "theory is outside its usual range",
+                file=sys.stderr,
+            )
     damped = cfg.damping.enabled
     if damped and cfg.damping.aerodynamic and args.mach is None:
         print(
@@ -309,7 +316,13 @@ def _parser() -> argparse.ArgumentParser:
         metavar="C",
         help="trailing-edge temperature [°C] (default: the leading-edge one)",
     )
-    a.add_argument("--mach", type=float, default=None, metavar="M", help="Mach number (> 1)")
+    a.add_argument(
+        "--mach",
+        type=float,
+        default=None,
+        metavar="M",
+        help="Mach number (> 1; required with damping.aerodynamic)",
+    )
     a.add_argument(
         "--dynamic-pressure",
         type=float,

@@ -114,7 +114,8 @@ class FlutterResult:
     lambda_max : the search limit
     evaluations : eigenvalue problems solved
     certified : the Gershgorin certificate covers ``[0, lambda_cr]`` (or ``[0,
-        lambda_max]`` when not found); when False, the result cannot be vouched for
+        lambda_max]`` when not found; for :func:`damped_boundary`, up to its bracket just
+        below ``lambda_cr``); when False, the result cannot be vouched for
     lambda_significant : where the pair's ``|Im mu| / |mu|`` first exceeds the
         tolerance (upper end of the final bracket; ``nan`` when not found)
     """
@@ -959,7 +960,10 @@ def _growth_reach(sim: tuple, thr: float, w: float, sign: float = 1.0) -> float:
     grow[c < 0.0] = -np.inf
     # Window: |mu| - w - nu - h (|b| + a) - h^2 g > 0.
     out = _quad_reach(g, np.abs(bd) + a, np.abs(mu) - w - nu)
-    return float(min(h_e, np.maximum(grow, out).min()))
+    reach = np.maximum(grow, out)
+    if np.isnan(reach).any() or math.isnan(h_e):
+        return -math.inf  # fail closed
+    return float(min(h_e, reach.min()))
 
 
 def damped_boundary(
@@ -981,16 +985,23 @@ def damped_boundary(
     **Guarantee.** The search marches from ``lambda = 0`` on the state-space pencil
     ``S_0 + lambda S_1`` (:func:`_state_pencil`): at each sample the discs of
     :func:`_similarity` enclose every eigenvalue for a step ``h`` ahead, and the next
-    sample is placed where one of them could first reach ``Re z > 0`` inside the window
-    (:func:`_growth_reach`). So no growth exists anywhere below the last sample, however
-    narrow the unstable interval. Where the reach collapses (the onset, or a
-    near-coalescence the discs cannot resolve) the growth rate is evaluated
-    ``_DAMPED_RTOL`` ahead: if it is positive there, the onset is bracketed and located
-    by Brent's method, with no onset more than ``_DAMPED_RTOL`` (relative) below the
-    reported ``lambda_cr``. Otherwise, or when ``max_evaluations`` is spent, the onset is
-    located on a grid of ``n_grid`` points per range refined by Brent's method, and the
-    result says ``certified = False``: an unstable interval narrower than the grid
-    spacing could lie below it.
+    sample is placed where one of them could first reach the growth threshold inside the
+    window, or at the similarity's limit ``h_e`` (:func:`_growth_reach`). So no growth
+    exists anywhere below the last sample, however narrow the unstable interval (up to
+    the round-off of the eigendecomposition, as for the undamped search). Where the reach
+    collapses (the onset, or a near-coalescence the discs cannot resolve) the growth rate
+    is evaluated ``_DAMPED_RTOL * max(lambda, _DAMPED_SCALE * lambda_max)`` ahead: if it
+    is positive there, the onset is bracketed and located by Brent's method, with no
+    onset more than that below the reported ``lambda_cr``. Otherwise, or when
+    ``max_evaluations`` is spent, the onset is located on a grid of ``n_grid`` points per
+    range refined by Brent's method (about 50 more eigenproblems), and the result says
+    ``certified = False``: an unstable interval narrower than the grid spacing could lie
+    below it.
+
+    The reach scales with the damping margin of the modes, so with very light damping
+    the march needs many samples: on the default panel about 25 eigenproblems with
+    aerodynamic damping or ``zeta = 0.02``, 280 with ``zeta = 1e-4`` alone, and beyond the
+    budget (uncertified) with ``zeta = 1e-5`` alone.
     """
     s0, s1 = _state_pencil(kappa, a_hat, g_hat, zeta)
     n = s0.shape[0] // 2
@@ -1016,9 +1027,11 @@ def damped_boundary(
 
     scale = _DAMPED_SCALE * lam_max
     cert = 0.0  # no growth on [0, cert]
-    while counter[0] < max_evaluations:
+    while True:
         if cert >= lam_max:
             return FlutterResult(False, math.nan, math.nan, None, lam_max, counter[0], True)
+        if counter[0] >= max_evaluations:
+            break
         counter[0] += 1
         sim = _similarity(s0 + cert * s1, s1)
         if sim is None:
@@ -1027,11 +1040,12 @@ def damped_boundary(
         if r > 0.1 * _DAMPED_RTOL * max(cert, scale):
             cert = min(cert + r, lam_max)
             continue
-        if cert == 0.0 and growth(0.0) > 0.0:
-            return FlutterResult(True, 0.0, math.nan, None, lam_max, counter[0])
+        g_cert = growth(cert)
+        if cert == 0.0 and g_cert > 0.0:
+            return onset(0.0, True)
         # The reach has collapsed: is the onset just ahead?
         ahead = min(cert + _DAMPED_RTOL * max(cert, scale), lam_max)
-        if ahead > cert and growth(ahead) > 0.0:
+        if g_cert <= 0.0 and ahead > cert and growth(ahead) > 0.0:
             root = brentq(growth, cert, ahead, xtol=1e-12 * ahead, rtol=1e-12, maxiter=100)
             return onset(root, True)
         break

@@ -23,7 +23,12 @@ import numpy as np
 import pytest
 from random_problems import family, random_modal_problem
 
-from flutter_monitor.core.flutter import _damped_grid, _state_pencil, damped_boundary
+from flutter_monitor.core.flutter import (
+    _damped_grid,
+    _growth_reach,
+    _state_pencil,
+    damped_boundary,
+)
 
 #: The oracle's grid points, and the agreement asked of a certified result.
 N_SCAN = 3000
@@ -86,9 +91,37 @@ def test_narrow_unstable_interval_is_found(g):
     assert _damped_grid(growth, a_hat, s0, lam_max, 24) > 5.0 * ref
 
 
+def _disc(mu: complex, b: complex, a: float, g: float, nu: float = 0.0, h_e: float = math.inf):
+    """A one-disc ``_similarity`` tuple: centre ``mu + h b``, radius ``nu + h a + h^2 g``."""
+    return (np.array([mu]), np.array([[b]]), nu, np.array([a]), np.array([g]), h_e)
+
+
+@pytest.mark.parametrize(
+    ("disc", "window", "expected"),
+    [
+        # -1 + h (0.5 + 0.5) + h^2 <= 0 -> h = (sqrt(5) - 1) / 2.
+        (_disc(-1 + 5j, 0.5, 0.5, 1.0), 10.0, (math.sqrt(5.0) - 1.0) / 2.0),
+        # The centre moves left faster than the disc grows: safe for good, up to h_e.
+        (_disc(-1 + 5j, -1.0, 0.5, 0.0, h_e=3.0), 10.0, 3.0),
+        # ... unless the second-order term catches up: -1 - 0.5 h + 2 h^2 <= 0.
+        (_disc(-1 + 5j, -1.0, 0.5, 2.0), 10.0, (0.5 + math.sqrt(0.25 + 8.0)) / 4.0),
+        # Unstable at h = 0, inside the window.
+        (_disc(0.1 + 5j, -1.0, 0.0, 0.0), 10.0, -math.inf),
+        # The same disc outside a window of radius 4: |mu| - 4 - h >= 0.
+        (_disc(0.1 + 5j, -1.0, 0.0, 0.0), 4.0, abs(0.1 + 5j) - 4.0),
+        # A NaN fails closed.
+        (_disc(-1 + 5j, 0.5, math.nan, 1.0), 10.0, -math.inf),
+    ],
+    ids=["quadratic", "receding", "receding-then-caught", "unstable", "window", "nan"],
+)
+def test_growth_reach_closed_forms(disc, window, expected):
+    assert _growth_reach(disc, 0.0, window) == pytest.approx(expected, rel=1e-12)
+
+
 def test_undamped_marginal_problem_is_not_vouched_for():
     """With no damping at all every eigenvalue sits on the imaginary axis below the
-    onset: no disc can certify a step, so the result says so."""
+    onset: the discs certify only steps of ~1e-4, the budget runs out, and the result
+    says so."""
     kappa, a_hat, g_hat, zeta, lam_max = _bubble(0.0)
     res = damped_boundary(kappa, a_hat, g_hat, zeta, lam_max)
     assert not res.certified
