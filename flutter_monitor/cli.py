@@ -171,7 +171,8 @@ def _analyze(args: argparse.Namespace) -> int:
     elif args.plot:
         from .validation.plots import plot_loci
 
-        plot_loci(fa, args.plot, title=f"{args.config}  T_LE={t_le:g} °C, T_TE={t_te:g} °C")
+        title = f"{args.config}  T_LE={t_le:g} °C, T_TE={t_te:g} °C"
+        plot_loci(fa, args.plot, title=title + ("  (undamped loci)" if damped else ""))
         out["plot"] = str(args.plot)
     out.pop("_mc", None)
     if args.json:

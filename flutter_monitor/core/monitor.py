@@ -229,6 +229,8 @@ class FlutterMonitor:
         self._strains = ThermalStrainTable.of(self.model) if restrained else None
         if solver == "reduced":
             self.reduced, self.certificate = build_certified_model(self.model)
+            if config.damping.enabled:
+                self.certificate = replace(self.certificate, note=DAMPED_SCOPE_NOTE)
             if config.uncertainty.enabled:
                 self.robust_pieces = build_pieces(self.model, self.reduced)
                 self._robust_note = accuracy_note(self.certificate.lambda_rtol)
@@ -247,8 +249,8 @@ class FlutterMonitor:
         log.info("flutter monitor (%s) precomputed in %.3f s", solver, self.precompute_time_s)
         if self.certificate is not None:
             log.info("online engine %s", self.certificate.summary())
-            if config.damping.enabled:
-                log.warning("damping is on: %s", DAMPED_SCOPE_NOTE)
+            if self.certificate.note:
+                log.warning("damping is on: %s", self.certificate.note)
 
     @classmethod
     def from_config(

@@ -133,6 +133,8 @@ class Certificate:
         ``nu = 1 / mu`` (``nan`` with free edges) [-]; ``buckling_rtol`` its target
     membrane_size, resultant_fields : sizes ``s`` and ``d`` of the reduced membrane
         (:mod:`flutter_monitor.core.membrane`); ``membrane_rel_error`` its worst resultant error
+    note : what the certificate does not cover for this monitor (empty when nothing;
+        :data:`DAMPED_SCOPE_NOTE` with a ``damping`` section)
     """
 
     lambda_rel_error: float
@@ -150,6 +152,7 @@ class Certificate:
     membrane_size: int = 0
     resultant_fields: int = 0
     membrane_rel_error: float = math.nan
+    note: str = ""
 
     def summary(self) -> str:
         """One line for logs and diagnostics."""

@@ -10,7 +10,6 @@ from typing import Any
 
 from .input_names import INPUT_NAMES
 from .monitor import MonitorReport
-from .reduced import DAMPED_SCOPE_NOTE
 
 __all__ = ["report_values"]
 
@@ -70,6 +69,6 @@ def report_values(report: MonitorReport) -> dict[str, Any]:
                 "certified_gradient_max_c": cert.envelope.gradient_max_c,
             }
         )
-        if report.damping_ratios is not None:
-            out["certificate_note"] = DAMPED_SCOPE_NOTE
+        if cert.note:
+            out["certificate_note"] = cert.note
     return out

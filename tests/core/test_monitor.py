@@ -233,5 +233,6 @@ def test_aerodynamic_damping_raises_onset_slightly(default_panel):
     assert abs(r.lambda_cr / f.lambda_cr - 1) < 1e-3
     assert np.all(r.damping_ratios > 0)
     # The certificate is the undamped boundary's, and the diagnostics say so.
+    assert r.certificate is not None and r.certificate.note == DAMPED_SCOPE_NOTE
     assert report_values(r)["certificate_note"] == DAMPED_SCOPE_NOTE
     assert "certificate_note" not in report_values(und)
