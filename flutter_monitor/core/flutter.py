@@ -202,7 +202,8 @@ class _Sample:
 def _eig(h: NDArray, vectors: bool = True) -> tuple[NDArray, NDArray | None]:
     """Compute eigenvalues ``(n,)`` and complex right eigenvectors ``(n, n)`` of a real matrix.
 
-    LAPACK ``dgeev``, unpacked from its real storage of conjugate pairs.
+    LAPACK ``dgeev``, unpacked from its real storage of conjugate pairs (real
+    eigenvectors when the spectrum is real).
     """
     wr, wi, _, vr, info = _dgeev(h, compute_vl=0, compute_vr=int(vectors))
     if info != 0:
@@ -210,15 +211,19 @@ def _eig(h: NDArray, vectors: bool = True) -> tuple[NDArray, NDArray | None]:
     mu = wr + 1j * wi
     if not vectors:
         return mu, None
-    first = np.flatnonzero(wi > 0.0)
-    if not first.size:
+    if not wi.any():
         return mu, vr  # a real spectrum: real eigenvectors (real arithmetic downstream)
+    return mu, _pair_vectors(wi, vr)
+
+
+def _pair_vectors(wi: NDArray, vr: NDArray) -> NDArray:
+    """Complex eigenvectors ``(n, n)`` from ``dgeev``'s real storage ``vr`` of conjugate pairs."""
+    first = np.flatnonzero(wi > 0.0)
     x = vr.astype(complex)
-    if first.size:
-        re, im = vr[:, first], vr[:, first + 1]
-        x[:, first] = re + 1j * im
-        x[:, first + 1] = re - 1j * im
-    return mu, x
+    re, im = vr[:, first], vr[:, first + 1]
+    x[:, first] = re + 1j * im
+    x[:, first + 1] = re - 1j * im
+    return x
 
 
 def _quad_reach(g: NDArray, a: NDArray, c: NDArray) -> NDArray:
@@ -249,12 +254,19 @@ def _similarity(h: NDArray, h1: NDArray, close_rel: float = _CLOSE) -> tuple | N
     nu, a, g, h_e)`` with ``b_full = X^-1 h1 X`` ``(n, n)`` (``b_i`` its diagonal), or
     ``None`` for a numerically defective ``h``.
     """
-    mu_c, x = _eig(h)
-    assert x is not None
-    if not math.isfinite(abs(mu_c.sum())):
-        return None
-    real = x.dtype.kind == "f"
-    mu = mu_c.real if real else mu_c
+    wr, wi, _, vr, info = _dgeev(h, compute_vl=0, compute_vr=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"dgeev failed (info={info})")
+    real = not wi.any()
+    if real:  # real eigenvectors: real arithmetic throughout
+        mu, x = wr, vr
+        if not math.isfinite(wr.sum()):
+            return None
+    else:
+        mu = wr + 1j * wi
+        if not math.isfinite(abs(mu.sum())):
+            return None
+        x = _pair_vectors(wi, vr)
     xi = _inverse(x)
     if xi is None:
         return None
@@ -316,17 +328,30 @@ def _disc_parts(
     (:func:`_safe_reaches` (1), (2)), and ``h3m`` ``(n, n)``, over which two discs stay
     disjoint (``inf`` on the diagonal).
     """
+    n = c.size
     bd = np.abs(bdiag)
-    h1 = _quad_reach(g, bd + a, c.real - (kmax + nu))
     k2 = 1.0 + tol
-    h2 = _quad_reach(k2 * g, k2 * (a + bd), tol * np.abs(c) - np.abs(c.imag) - k2 * nu)
-    h3m = _quad_reach(
-        g[:, None] + g[None, :],
-        np.abs(bdiag[:, None] - bdiag[None, :]) + (a[:, None] + a[None, :]),
-        np.abs(c[:, None] - c[None, :]) - 2.0 * nu,
+    # The three conditions in one call (elementwise): (1) and (2) per disc, (3) per pair.
+    h = _quad_reach(
+        np.concatenate([g, k2 * g, (g[:, None] + g[None, :]).ravel()]),
+        np.concatenate(
+            [
+                bd + a,
+                k2 * (a + bd),
+                (np.abs(bdiag[:, None] - bdiag[None, :]) + (a[:, None] + a[None, :])).ravel(),
+            ]
+        ),
+        np.concatenate(
+            [
+                c.real - (kmax + nu),
+                tol * np.abs(c) - np.abs(c.imag) - k2 * nu,
+                (np.abs(c[:, None] - c[None, :]) - 2.0 * nu).ravel(),
+            ]
+        ),
     )
-    h3m.flat[:: c.size + 1] = np.inf
-    return np.maximum(h1, h2), h3m
+    h3m = h[2 * n :].reshape(n, n)
+    h3m.flat[:: n + 1] = np.inf
+    return np.maximum(h[:n], h[n : 2 * n]), h3m
 
 
 def _combine(c: NDArray, h12: NDArray, h3m: NDArray, exempt: NDArray | None = None) -> NDArray:
