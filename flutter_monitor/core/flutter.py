@@ -30,7 +30,13 @@ order, so that every eigenvalue of ``H(lambda)`` lies in one of the discs
 
 (``a_i``: coupling to close eigenvalues, ``g_i``: a bound on the second-order
 remainder, including the Neumann series of ``(I + h E)^-1`` for ``|h| ||E|| <=
-1/4``; ``nu``: the round-off of ``M_0``). The *reach* ``r_j`` is the largest
+1/4``; ``nu``: the round-off of ``M_0``). The second-order remainder's diagonal
+``F_ii`` moves the centre, so the same eigenvalue also lies in ``|z - mu_i - h
+B_ii - h^2 F_ii| <= nu + |h| a_i + h^2 (g_i - |F_ii|)``; where ``mu_i``,
+``B_ii`` and ``F_ii`` are real, this centre stays on the real axis, and the
+tests below use that tighter form (a drift along the axis cannot make an
+eigenvalue significant, and two discs only approach by the difference of their
+drifts). The *reach* ``r_j`` is the largest
 ``|h|`` for which every disc is, for all smaller ``|h|``, either outside the
 window, or too close to the real axis to hold a significant eigenvalue, or a
 real-centred disc disjoint from all others (it then holds exactly one
@@ -247,12 +253,23 @@ def _inverse(x: NDArray) -> NDArray | None:
 def _similarity(h: NDArray, h1: NDArray, close_rel: float = _CLOSE) -> tuple | None:
     """Diagonalise ``h`` and bound the eigenvalues of ``h + t h1`` near ``t = 0``.
 
+    :func:`_bounds` without the centres' second-order rates.
+    """
+    out = _bounds(h, h1, close_rel)
+    return None if out is None else out[:6]
+
+
+def _bounds(h: NDArray, h1: NDArray, close_rel: float = _CLOSE) -> tuple | None:
+    """Diagonalise ``h`` and bound the eigenvalues of ``h + t h1`` near ``t = 0``.
+
     The first-order similarity of the module docstring, for any real matrices ``h`` and
     ``h1`` ``(n, n)``: every eigenvalue of ``h + t h1`` lies, for ``|t| <= h_e``, in one of
-    the discs ``|z - mu_i - t b_i| <= nu + |t| a_i + t^2 g_i``. Eigenvalues closer than
+    the discs ``|z - mu_i - t b_i| <= nu + |t| a_i + t^2 g_i``, and also in ``|z - mu_i -
+    t b_i - t^2 f_i| <= nu + |t| a_i + t^2 (g_i - |f_i|)``. Eigenvalues closer than
     ``close_rel`` (relative) keep their coupling first order (``a``). Returns ``(mu, b_full,
-    nu, a, g, h_e)`` with ``b_full = X^-1 h1 X`` ``(n, n)`` (``b_i`` its diagonal), or
-    ``None`` for a numerically defective ``h``.
+    nu, a, g, h_e, f)`` with ``b_full = X^-1 h1 X`` ``(n, n)`` (``b_i`` its diagonal) and
+    ``f`` ``(n,)`` the diagonal of the second-order remainder ``F``, or ``None`` for a
+    numerically defective ``h``.
     """
     wr, wi, _, vr, info = _dgeev(h, compute_vl=0, compute_vr=1)
     if info != 0:
@@ -299,7 +316,7 @@ def _similarity(h: NDArray, h1: NDArray, close_rel: float = _CLOSE) -> tuple | N
     g = f_rows + f_rows.max() / 3.0
     e_norm = float(np.abs(e).sum(axis=1).max())
     h_e = _NEUMANN / e_norm if e_norm > 0.0 else math.inf
-    return mu, b, nu, a_near, g, h_e
+    return mu, b, nu, a_near, g, h_e, f.diagonal().copy()
 
 
 def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) -> _Sample | None:
@@ -307,37 +324,63 @@ def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) 
 
     See the module docstring; ``None`` for a numerically defective sample.
     """
-    sim = _similarity(diag + lam * a_hat, a_hat)
+    sim = _bounds(diag + lam * a_hat, a_hat)
     if sim is None:
         return None
-    mu, b, nu, a_near, g, h_e = sim
-    h12, h3m = _disc_parts(mu, b.diagonal(), nu, a_near, g, tol, kmax)
+    mu, b, nu, a_near, g, h_e, f_d = sim
+    h12, h3m = _disc_parts(mu, b.diagonal(), nu, a_near, g, f_d, tol, kmax)
     safe = _combine(mu, h12, h3m)
     worst = int(safe.argmin())
     return _Sample(lam, mu, b, nu, a_near, g, h_e, min(h_e, float(safe[worst])), worst, h12, h3m)
 
 
 def _disc_parts(
-    c: NDArray, bdiag: NDArray, nu: float, a: NDArray, g: NDArray, tol: float, kmax: float
+    c: NDArray,
+    bdiag: NDArray,
+    nu: float,
+    a: NDArray,
+    g: NDArray,
+    f_d: NDArray,
+    tol: float,
+    kmax: float,
 ) -> tuple[NDArray, NDArray]:
     """Compute the safe reaches of each disc alone and of each pair of discs.
 
-    Centres ``c``, centre rates ``bdiag``, radius rates ``a`` and ``g``, all ``(n,)``,
-    round-off radius ``nu``. Returns ``h12`` ``(n,)``, the largest ``|h|`` over which a
-    disc lies beyond the window or cannot hold a significant eigenvalue
-    (:func:`_safe_reaches` (1), (2)), and ``h3m`` ``(n, n)``, over which two discs stay
-    disjoint (``inf`` on the diagonal).
+    Centres ``c``, centre rates ``bdiag`` (first order) and ``f_d`` (second order),
+    radius rates ``a`` and ``g``, all ``(n,)``, round-off radius ``nu`` (the discs of
+    :func:`_bounds`). Returns ``h12`` ``(n,)``, the largest ``|h|`` over which a disc
+    lies beyond the window or cannot hold a significant eigenvalue (:func:`_safe_reaches`
+    (1), (2)), and ``h3m`` ``(n, n)``, over which two discs stay disjoint (``inf`` on the
+    diagonal).
+
+    (1) uses the discs with linear centres. (2) and (3) use the moving centres ``c + h
+    bdiag + h^2 f_d`` with radii ``nu + |h| a + h^2 (g - |f_d|)``: two discs stay
+    disjoint while ``|c_i - c_j| - |h| |b_i - b_j| - h^2 |f_i - f_j|`` exceeds their radii;
+    a disc whose centre stays real (``c``, ``bdiag`` and ``f_d`` real) holds no
+    significant eigenvalue while ``(1 + tol) radius <= tol (|c| - |h| |b| - h^2 |f|)``,
+    and any other disc while ``(1 + tol) (radius + |h| |b| + h^2 |f|) <= tol |c| - |Im c|``.
     """
     n = c.size
     bd = np.abs(bdiag)
+    fd = np.abs(f_d)
+    g_off = g - fd  # the radius rate around the moving centre
     k2 = 1.0 + tol
+    if np.iscomplexobj(c) or np.iscomplexobj(bdiag) or np.iscomplexobj(f_d):
+        on_axis = (c.imag == 0.0) & (bdiag.imag == 0.0) & (f_d.imag == 0.0)
+        g2 = np.where(on_axis, k2 * g_off + tol * fd, k2 * g)
+        a2 = np.where(on_axis, k2 * a + tol * bd, k2 * (a + bd))
+    else:
+        g2 = k2 * g_off + tol * fd
+        a2 = k2 * a + tol * bd
     # The three conditions in one call (elementwise): (1) and (2) per disc, (3) per pair.
     h = _quad_reach(
-        np.concatenate([g, k2 * g, (g[:, None] + g[None, :]).ravel()]),
+        np.concatenate(
+            [g, g2, (g_off[:, None] + g_off[None, :] + np.abs(f_d[:, None] - f_d[None, :])).ravel()]
+        ),
         np.concatenate(
             [
                 bd + a,
-                k2 * (a + bd),
+                a2,
                 (np.abs(bdiag[:, None] - bdiag[None, :]) + (a[:, None] + a[None, :])).ravel(),
             ]
         ),
