@@ -36,7 +36,7 @@ def _analyze(args: argparse.Namespace) -> int:
     )
     from .core.boundary import UnsupportedPanelError
     from .core.config import ConfigError, load_config
-    from .core.flutter import damped_eigenvalues
+    from .core.flutter import damped_modes
     from .core.margin import flight_margins
     from .core.materials import MaterialRangeError
     from .core.model import PanelModel
@@ -120,17 +120,16 @@ def _analyze(args: argparse.Namespace) -> int:
         lam = model.lambda_from_q(q, beta)
         fm = flight_margins(model, res, q, beta)
         if damped:
-            s = damped_eigenvalues(
+            omega, ratios = damped_modes(
                 fa.kappa_basis,
                 fa.a_hat,
                 full_aero_damping(model, fa, args.mach),
                 cfg.damping.structural_ratio,
                 lam,
+                12,
             )
-            s = s[s.imag >= 0]
-            s = s[np.argsort(s.imag)]
-            freqs = model.omega_ref * s.imag / (2 * np.pi)
-            out["damping_ratios"] = (-s.real / np.maximum(np.abs(s), 1e-300))[:12].tolist()
+            freqs = model.omega_ref * omega / (2 * np.pi)
+            out["damping_ratios"] = ratios.tolist()
         else:
             mu = fa.aeroelastic_kappa(lam)
             freqs = model.omega_ref * np.sqrt(mu.astype(complex)).real / (2 * np.pi)

@@ -102,6 +102,7 @@ __all__ = [
     "coalescence_boundary",
     "damped_boundary",
     "damped_eigenvalues",
+    "damped_modes",
     "two_mode_estimate",
 ]
 
@@ -989,6 +990,21 @@ def damped_eigenvalues(
     s0, s1 = _state_pencil(kappa, a_hat, g_hat, zeta)
     s = np.linalg.eigvals(s0 + lam * s1)
     return s[np.argsort(np.abs(s.imag))]
+
+
+def damped_modes(
+    kappa: NDArray, a_hat: NDArray, g_hat: NDArray, zeta: float, lam: float, count: int
+) -> tuple[NDArray, NDArray]:
+    """Damped frequencies and damping ratios of the lowest ``count`` modes at ``lam``.
+
+    From the roots ``s`` of :func:`damped_eigenvalues` (same arguments) in the upper
+    half-plane, ascending in frequency: ``Im s`` (nondimensional, times ``omega_ref`` for
+    rad/s) and the damping ratios ``-Re s / |s|``, both ``(<= count,)``.
+    """
+    s = damped_eigenvalues(kappa, a_hat, g_hat, zeta, lam)
+    s = s[s.imag >= 0]
+    s = s[np.argsort(s.imag)][:count]
+    return s.imag, -s.real / np.maximum(np.abs(s), 1e-300)
 
 
 #: Relative width of the bracket in which the damped search locates the onset

@@ -55,7 +55,7 @@ from .analysis import (
     thermal_buckling_factor,
 )
 from .config import MonitorConfig, PanelConfig, load_config
-from .flutter import FlutterResult, damped_boundary, damped_eigenvalues
+from .flutter import FlutterResult, damped_boundary, damped_modes
 from .input_names import INPUT_NAMES
 from .laminate import reduced_stiffness
 from .margin import Q_MIN_PA, flight_margins
@@ -335,6 +335,11 @@ class FlutterMonitor:
                     f"{env.t_max_c:g} °C, gradient <= {env.gradient_max_c:g} °C): the online "
                     "error is not certified there"
                 )
+            if field is not None and not _is_linear(t_points):
+                warnings.append(
+                    "temperature field not linear from leading to trailing edge: the online "
+                    "error is certified on linear fields only (solver='full' is exact)"
+                )
         beta = beta_of_mach(float(c.mach), cfg.aero.beta)
         lam_now = model.lambda_from_q(float(c.dynamic_pressure_pa), beta)
 
@@ -426,11 +431,8 @@ class FlutterMonitor:
                 kappa_f, a_hat, g, zeta, cfg.flutter.lambda_max, kappa_max=kappa_trust
             )
             gw = np.zeros_like(a_w) if g_w is None else g_w
-            s = damped_eigenvalues(k_w, a_w, gw, zeta, lam_now)
-            s = s[s.imag >= 0]
-            s = s[np.argsort(s.imag)][:N_REPORTED]
-            freqs = omega_ref * s.imag / (2 * np.pi)
-            damping_ratios = -s.real / np.maximum(np.abs(s), 1e-300)
+            omega, damping_ratios = damped_modes(k_w, a_w, gw, zeta, lam_now, N_REPORTED)
+            freqs = omega_ref * omega / (2 * np.pi)
         else:
             if self.reduced is not None:
                 result = self.reduced.flutter(prob, cfg.flutter)
@@ -606,6 +608,22 @@ def _eigvals(a: NDArray) -> NDArray:
 def _same_zones(q: NDArray) -> NDArray:
     """Zone values given per column edge already, ``(4, nx, 2)``."""
     return q
+
+
+def _is_linear(t_edges: NDArray) -> bool:
+    """Whether column-edge temperatures ``(nx, 2)`` [°C] form a linear field (Eq 13).
+
+    Compared with the linear field between the first and the last edge, to ``1e-9``
+    of the temperature scale (round-off of the field's own construction).
+    """
+    t_edges = np.asarray(t_edges, dtype=float)
+    nx = t_edges.shape[0]
+    t_le, t_te = float(t_edges[0, 0]), float(t_edges[-1, 1])
+    s = np.arange(nx + 1) / nx
+    t = t_le + (t_te - t_le) * s
+    ref = np.column_stack([t[:-1], t[1:]])
+    scale = max(abs(t_le), abs(t_te), 1.0)
+    return bool(np.abs(t_edges - ref).max() <= 1e-9 * scale)
 
 
 def _station_zones(q_stations: NDArray) -> NDArray:

@@ -15,7 +15,7 @@ from flutter_monitor.core.model import PanelModel
 from flutter_monitor.core.monitor import FlightCondition, FlutterMonitor, Status
 from flutter_monitor.core.reduced import DAMPED_SCOPE_NOTE
 from flutter_monitor.core.report_values import report_values
-from flutter_monitor.core.thermal import ColumnField, UniformField
+from flutter_monitor.core.thermal import ColumnField, LinearField, UniformField
 
 
 @pytest.fixture(scope="module")
@@ -80,6 +80,26 @@ def test_column_field_matches_full(monitors):
     r, f = red.update(c, ColumnField(t)), full.update(c, ColumnField(t))
     assert abs(r.lambda_cr / f.lambda_cr - 1) < 1e-3
     assert np.max(np.abs(r.natural_frequencies_hz / f.natural_frequencies_hz - 1)) < 1e-3
+    # The basis is certified on linear fields only: the online path says so, the full
+    # path (exact) does not.
+    assert r.status is Status.WARN and any("not linear" in x for x in r.reasons), r.reasons
+    assert not any("not linear" in x for x in f.reasons), f.reasons
+
+
+@pytest.mark.parametrize(
+    "field",
+    [UniformField(150.0), ColumnField(np.full(10, 150.0)), LinearField(180.0, 90.0)],
+    ids=["uniform", "uniform-columns", "linear"],
+)
+def test_linear_fields_given_as_fields_are_certified(monitors, field):
+    red, _ = monitors
+    t_le, t_te = field.column_edges(10)[0, 0], field.column_edges(10)[-1, 1]
+    r = red.update(FlightCondition(2.5, 30e3, t_le, t_te), field)
+    assert not any("not linear" in x for x in r.reasons), r.reasons
+    assert r.status is Status.OK, r.reasons
+    # The same onset as the linear field of the edge temperatures (another assembly path).
+    ref = red.update(FlightCondition(2.5, 30e3, t_le, t_te))
+    assert r.lambda_cr == pytest.approx(ref.lambda_cr, rel=1e-10)
 
 
 def test_results_do_not_depend_on_history(monitors):

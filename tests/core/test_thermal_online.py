@@ -36,6 +36,7 @@ from flutter_monitor.core.membrane import (
     project_prestress,
 )
 from flutter_monitor.core.model import PanelModel
+from flutter_monitor.core.monitor import Status
 from flutter_monitor.core.reduced import CertificationError, build_reduced_model
 from flutter_monitor.core.thermal import ColumnField, LinearField, UniformField
 from flutter_monitor.validation.study import MAP_ALPHA, map_panel
@@ -164,7 +165,10 @@ def test_column_field_gets_the_exact_prestress(default_pair, shape):
     field = ColumnField(t0 + dt_cr * COLUMN_FIELDS[shape](np.arange(nx), nx))
     c = FlightCondition(3.0, 3e4, field.t_columns_c[0], field.t_columns_c[-1])
     r, ref = online.update(c, field), full.update(c, field)
-    assert r.status == ref.status and r.flutter_found and ref.flutter_found
+    assert r.flutter_found and ref.flutter_found
+    # Not a linear field: the online path warns that its error is not certified there.
+    assert ref.status in (Status.OK, Status.WARN) and r.status is Status.WARN
+    assert any("not linear" in x for x in r.reasons), r.reasons
     assert r.thermal_buckling_factor == pytest.approx(ref.thermal_buckling_factor, rel=MU_RTOL)
     assert np.allclose(r.natural_frequencies_hz, ref.natural_frequencies_hz, rtol=FREQ_RTOL)
     assert r.lambda_cr == pytest.approx(ref.lambda_cr, rel=LAMBDA_RTOL)
