@@ -366,7 +366,7 @@ def _disc_parts(
     fd = np.abs(f_d)
     g_off = g - fd  # the radius rate around the moving centre
     k2 = 1.0 + tol
-    if np.iscomplexobj(c) or np.iscomplexobj(bdiag) or np.iscomplexobj(f_d):
+    if "c" in (c.dtype.kind, bdiag.dtype.kind, f_d.dtype.kind):
         on_axis = (c.imag == 0.0) & (bdiag.imag == 0.0) & (f_d.imag == 0.0)
         g2 = np.where(on_axis, k2 * g_off + tol * fd, k2 * g)
         a2 = np.where(on_axis, k2 * a + tol * bd, k2 * (a + bd))
@@ -550,7 +550,7 @@ def _pair(s: _Sample, tol: float, kmax: float) -> NDArray | None:
     """Return the indices of the significant eigenvalues of ``s`` and their conjugates (or None)."""
     mu = s.mu
     sig = (np.abs(mu.imag) > tol * np.abs(mu)) & (mu.real <= kmax)
-    if not np.any(sig):
+    if not sig.any():
         return None
     idx = set(np.flatnonzero(sig).tolist())
     for i in list(idx):
