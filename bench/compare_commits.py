@@ -1,0 +1,105 @@
+"""``FlutterMonitor.update`` of another commit against this tree, in one run (JSON).
+
+The machine's speed drifts between days and with load, so two versions are compared in
+one process: the other commit's ``flutter_monitor`` (``git archive REV``) is imported
+under the package name ``flutter_monitor_old``, and the two monitors' updates are
+interleaved on the same seeded conditions (:mod:`run_bench`'s). Panels: the default 10 x
+10 panel, the stability map's panel with immovable edges, and the default panel with the
+robust bound's ``uncertainty`` section. Prints medians and p99 [ms], the ratio new / old
+of the medians, and the largest relative difference of ``lambda_cr``.
+
+Usage, from the repository root: ``python bench/compare_commits.py REV [n_updates]``.
+"""
+
+from __future__ import annotations
+
+import gc
+import json
+import subprocess
+import sys
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
+
+
+def _import_old(rev: str, folder: Path) -> None:
+    """Unpack ``rev``'s package into ``folder/flutter_monitor_old`` and make it importable."""
+    tar = subprocess.run(
+        ["git", "-C", str(ROOT), "archive", rev, "flutter_monitor"],
+        capture_output=True,
+        check=True,
+    ).stdout
+    subprocess.run(["tar", "-x", "-C", str(folder)], input=tar, check=True)
+    (folder / "flutter_monitor").rename(folder / "flutter_monitor_old")
+    sys.path.insert(0, str(folder))
+
+
+def _compare(new, old, old_cond, conds) -> dict:
+    oc = [old_cond(c.mach, c.dynamic_pressure_pa, c.t_leading_c, c.t_trailing_c) for c in conds]
+    for c, o in zip(conds[:30], oc[:30], strict=True):  # warm-up
+        new.update(c)
+        old.update(o)
+    gc.collect()
+    gc.freeze()
+    tn, to, dl = [], [], 0.0
+    for c, o in zip(conds, oc, strict=True):
+        rn, ro = new.update(c), old.update(o)
+        tn.append(rn.compute_time_s)
+        to.append(ro.compute_time_s)
+        if np.isfinite(rn.lambda_cr) or np.isfinite(ro.lambda_cr):
+            dl = max(dl, abs(rn.lambda_cr / ro.lambda_cr - 1.0))
+    gc.unfreeze()
+    mn, mo = float(np.median(tn)) * 1e3, float(np.median(to)) * 1e3
+    return {
+        "old_median_ms": round(mo, 3),
+        "new_median_ms": round(mn, 3),
+        "new_over_old": round(mn / mo, 3),
+        "old_p99_ms": round(float(np.percentile(to, 99)) * 1e3, 3),
+        "new_p99_ms": round(float(np.percentile(tn, 99)) * 1e3, 3),
+        "max_rel_lambda_cr_difference": dl,
+    }
+
+
+def main() -> int:
+    if len(sys.argv) < 2:
+        sys.stderr.write(__doc__.split("Usage, ")[1])
+        return 2
+    rev = sys.argv[1]
+    n = int(sys.argv[2]) if len(sys.argv) > 2 else 400
+    with tempfile.TemporaryDirectory() as tmp:
+        _import_old(rev, Path(tmp))
+        from flutter_monitor_old.core import config as old_config
+        from flutter_monitor_old.core import monitor as old_monitor
+        from flutter_monitor_old.validation import robust_report as old_robust
+        from flutter_monitor_old.validation import study as old_study
+        from run_bench import _conditions, envelope_conditions
+
+        from flutter_monitor.core.config import MeshConfig, load_config
+        from flutter_monitor.core.monitor import FlutterMonitor
+        from flutter_monitor.validation.robust_report import SCATTER
+        from flutter_monitor.validation.study import map_panel
+
+        path = ROOT / "config" / "flutter_monitor.yaml"
+        cfg = replace(load_config(path).panel, mesh=MeshConfig(10, 10))
+        ocfg = replace(old_config.load_config(path).panel, mesh=old_config.MeshConfig(10, 10))
+        old_fm, old_fc = old_monitor.FlutterMonitor, old_monitor.FlightCondition
+        out: dict = {"old": rev, "updates": n}
+        new, old = FlutterMonitor(cfg), old_fm(ocfg)
+        out["default"] = _compare(new, old, old_fc, _conditions(n))
+        new, old = FlutterMonitor(map_panel(cfg)), old_fm(old_study.map_panel(ocfg))
+        out["immovable"] = _compare(new, old, old_fc, envelope_conditions(new, n))
+        new = FlutterMonitor(replace(cfg, uncertainty=SCATTER))
+        old = old_fm(replace(ocfg, uncertainty=old_robust.SCATTER))
+        out["robust"] = _compare(new, old, old_fc, _conditions(n, seed=14))
+    print(json.dumps(out, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
