@@ -212,15 +212,21 @@ def _eig(h: NDArray, vectors: bool = True) -> tuple[NDArray, NDArray | None]:
     LAPACK ``dgeev``, unpacked from its real storage of conjugate pairs (real
     eigenvectors when the spectrum is real).
     """
-    wr, wi, _, vr, info = _dgeev(h, compute_vl=0, compute_vr=int(vectors))
-    if info != 0:
-        raise np.linalg.LinAlgError(f"dgeev failed (info={info})")
+    wr, wi, vr = _geev(h, vectors)
     mu = wr + 1j * wi
     if not vectors:
         return mu, None
     if not wi.any():
         return mu, vr  # a real spectrum: real eigenvectors (real arithmetic downstream)
     return mu, _pair_vectors(wi, vr)
+
+
+def _geev(h: NDArray, vectors: bool) -> tuple[NDArray, NDArray, NDArray]:
+    """LAPACK ``dgeev`` of a real matrix: ``wr``, ``wi`` ``(n,)`` and its real storage ``vr``."""
+    wr, wi, _, vr, info = _dgeev(h, compute_vl=0, compute_vr=int(vectors))
+    if info != 0:
+        raise np.linalg.LinAlgError(f"dgeev failed (info={info})")
+    return wr, wi, vr
 
 
 def _pair_vectors(wi: NDArray, vr: NDArray) -> NDArray:
@@ -272,9 +278,7 @@ def _bounds(h: NDArray, h1: NDArray, close_rel: float = _CLOSE) -> tuple | None:
     ``f`` ``(n,)`` the diagonal of the second-order remainder ``F``, or ``None`` for a
     numerically defective ``h``.
     """
-    wr, wi, _, vr, info = _dgeev(h, compute_vl=0, compute_vr=1)
-    if info != 0:
-        raise np.linalg.LinAlgError(f"dgeev failed (info={info})")
+    wr, wi, vr = _geev(h, True)
     real = not wi.any()
     if real:  # real eigenvectors: real arithmetic throughout
         mu, x = wr, vr

@@ -617,11 +617,8 @@ def _is_linear(t_edges: NDArray) -> bool:
     of the temperature scale (round-off of the field's own construction).
     """
     t_edges = np.asarray(t_edges, dtype=float)
-    nx = t_edges.shape[0]
     t_le, t_te = float(t_edges[0, 0]), float(t_edges[-1, 1])
-    s = np.arange(nx + 1) / nx
-    t = t_le + (t_te - t_le) * s
-    ref = np.column_stack([t[:-1], t[1:]])
+    ref = LinearField(t_le, t_te).column_edges(t_edges.shape[0])
     scale = max(abs(t_le), abs(t_te), 1.0)
     return bool(np.abs(t_edges - ref).max() <= 1e-9 * scale)
 

@@ -257,6 +257,8 @@ def _stop_spin_without_keyboard_interrupt() -> None:
     ignored exception with a traceback. So, from here on, Python's SIGINT handler does
     nothing; during start-up (imports, precompute) the default one still interrupts.
     """
+    global _STOP_REQUESTED
+    _STOP_REQUESTED = False  # a stop recorded by an earlier spin in this process is spent
     options = get_current_signal_handlers_options()
     uninstall_signal_handlers()
     signal.signal(signal.SIGINT, _ignore_signal)
