@@ -29,7 +29,11 @@ natural mode that takes part in any of those onsets (at least 4) and grows by tw
 ``lambda_cr`` misses; the basis grows until, on every validation field, the reduced
 search finds an onset exactly where the full one does, ``lambda_cr`` agrees within
 ``reduced.lambda_rtol`` (:attr:`~flutter_monitor.core.config.PanelConfig.lambda_rtol`) and
-the first six natural frequencies within ``reduced.frequency_rtol``. The worst errors are
+the first six natural frequencies within ``reduced.frequency_rtol``. Since ``m`` and the
+basis grow together, the error that stopped at ``m`` may have been the basis's: on the
+certified basis ``m`` is then lowered by two while the targets still hold
+(:func:`_fewest_flutter_modes`), which makes every online search smaller (a ``2 m``
+eigenproblem per sample). The worst errors are
 the model's :class:`Certificate`. If ``reduced.max_size`` is reached first,
 :class:`CertificationError` says why; with an automatic ``lambda_rtol`` tightened for an
 ``uncertainty`` section, the first basis that met the default target
@@ -557,6 +561,57 @@ def _buckling_errors(
     return worst, where
 
 
+def _fewest_flutter_modes(
+    red: ReducedModel,
+    cert: Certificate,
+    m_min: int,
+    model: PanelModel,
+    refs: Sequence[tuple[TemperatureField, FlutterAnalysis]],
+    extra: Callable[[TemperatureField, NDArray], NDArray | None] | None,
+    lambda_rtol: float,
+) -> tuple[ReducedModel, Certificate]:
+    """Drop flutter modes from a certified model while it stays certified on ``refs``.
+
+    The flutter modes grow together with the basis, so a model certified at ``m`` modes
+    can be limited by its basis size rather than by ``m``; on the same basis, fewer modes
+    make the online search cheaper (a ``2 m`` eigenproblem per sample). Each smaller
+    ``m`` (by two, down to ``m_min``) is kept if :func:`_errors` still meets the
+    targets; the certificate is the kept model's. The buckling factor does not depend
+    on ``m``.
+    """
+    cfg = model.config.reduced
+    m = red.flutter_modes - 2
+    while m >= m_min:
+        trial = dataclasses.replace(red, flutter_modes=m)
+
+        def extra_r(field: TemperatureField, red: ReducedModel = trial) -> NDArray | None:
+            if red.prestress is not None:
+                return red.prestress.geometric(*model.membrane_zone_values(field))
+            return None if extra is None else extra(field, red.basis)
+
+        lam_err, f_err, worst, why = _errors(trial, model, refs, extra_r)
+        if why or lam_err > lambda_rtol or f_err > cfg.frequency_rtol:
+            break
+        log.info(
+            "reduced model r=%d, m=%d: lambda_cr error %.3g, frequency error %.3g (fewer "
+            "flutter modes on the same basis)",
+            trial.size,
+            m,
+            lam_err,
+            f_err,
+        )
+        red = trial
+        cert = replace(
+            cert,
+            lambda_rel_error=lam_err,
+            frequency_rel_error=f_err,
+            flutter_modes=m,
+            worst_field=worst,
+        )
+        m -= 2
+    return red, cert
+
+
 def build_certified_model(
     model: PanelModel,
     extra: Callable[[TemperatureField, NDArray], NDArray | None] | None = None,
@@ -713,6 +768,10 @@ def build_certified_model(
                 membrane_rel_error=membrane.rtol,
             )
         if ok:
+            if cfg.flutter_modes == 0:
+                red, cert = _fewest_flutter_modes(
+                    red, cert, max(4, involved + 1), model, refs, extra, lambda_rtol
+                )
             return red, cert
         if (
             fallback is None

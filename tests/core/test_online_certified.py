@@ -18,6 +18,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from certify_check import assert_fewest_flutter_modes
 from random_panels import N_PANELS, panel_id, random_panel
 
 from flutter_monitor import FlightCondition, FlutterMonitor
@@ -166,3 +167,18 @@ def test_at_least_forty_random_panels_certify():
     """The comparison above covers at least N_ONLINE panels."""
     certified = [s for s in range(N_PANELS) if not isinstance(_outcome(s), CertificationError)]
     assert len(certified) >= N_ONLINE, (len(certified), N_PANELS)
+
+
+#: Random panels (free in-plane edges) whose flutter modes are checked to be the fewest.
+FEWEST_SEEDS = list(range(0, N_PANELS, 12))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", FEWEST_SEEDS, ids=[panel_id(s) for s in FEWEST_SEEDS])
+def test_the_flutter_modes_are_the_fewest_that_certify(seed):
+    """The certified model keeps the fewest flutter modes that meet the targets on its
+    basis (``certify_check.assert_fewest_flutter_modes``)."""
+    mon = _outcome(seed)
+    if isinstance(mon, CertificationError):
+        pytest.skip("not certifiable within reduced.max_size")
+    assert_fewest_flutter_modes(mon)

@@ -13,6 +13,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import yaml
+from certify_check import assert_fewest_flutter_modes
 from conftest import DEFAULT_YAML
 from scipy.stats import binom
 
@@ -190,6 +191,14 @@ def test_certification_target_follows_the_uncertainty_section() -> None:
     doc["reduced"] = {"lambda_rtol": 0.5}
     with pytest.raises(ConfigError, match=r"reduced.lambda_rtol: 0.5 must be in \[1e-08, 0.1\]"):
         config_from_mapping(doc)
+
+
+def test_the_robust_engine_keeps_the_fewest_flutter_modes() -> None:
+    """The tightened target grows the basis and the flutter modes together; the kept model
+    has the fewest flutter modes that still meet it on its basis."""
+    mon = FlutterMonitor(_panel())
+    assert mon.certificate.lambda_rtol == ROBUST_LAMBDA_RTOL
+    assert_fewest_flutter_modes(mon)
 
 
 def test_a_looser_certification_is_noted_not_hidden() -> None:

@@ -24,6 +24,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from certify_check import assert_fewest_flutter_modes
 from random_panels import panel_id, random_panel
 
 from flutter_monitor import FlightCondition, FlutterMonitor
@@ -126,6 +127,14 @@ def test_certificate_records_the_buckling_factor(default_pair):
     assert pre is not None and pre.size == online.reduced.size
     # Online tensors: the projected pieces and coefficient maps, a few MB at most.
     assert pre.nbytes < 16e6
+
+
+def test_flutter_modes_are_the_fewest_that_certify(default_pair):
+    """The flutter modes grow with the basis while the certification runs; once it meets
+    the targets, two modes fewer on the same basis miss them (or the floor is reached).
+    Here the basis, not the modes, limited the error: 14 modes had been grown."""
+    online, _ = default_pair
+    assert assert_fewest_flutter_modes(online) < 14
 
 
 def test_default_laminate_past_buckling_is_error(default_pair):
