@@ -6,21 +6,14 @@ from dataclasses import replace
 
 from flutter_monitor import FlutterMonitor
 from flutter_monitor.core.analysis import SingularPanelError, flutter_analysis
-from flutter_monitor.core.reduced import _errors
+from flutter_monitor.core.reduced import _errors, _online_extra
 
 
 def validation_errors(mon: FlutterMonitor, flutter_modes: int, refs: list) -> tuple:
     """The certification's ``(lambda error, frequency error, failure reason)`` of ``mon``'s
     basis with ``flutter_modes`` flutter modes, on the full-path results ``refs``."""
     red = replace(mon.reduced, flutter_modes=flutter_modes)
-    model = mon.model
-
-    def extra(field):
-        if red.prestress is not None:
-            return red.prestress.geometric(*model.membrane_zone_values(field))
-        return None
-
-    lam_err, f_err, _, why = _errors(red, model, refs, extra)
+    lam_err, f_err, _, why = _errors(red, mon.model, refs, _online_extra(mon.model, red, None))
     return lam_err, f_err, why
 
 

@@ -561,6 +561,25 @@ def _buckling_errors(
     return worst, where
 
 
+def _online_extra(
+    model: PanelModel,
+    red: ReducedModel,
+    extra: Callable[[TemperatureField, NDArray], NDArray | None] | None,
+) -> Callable[[TemperatureField], NDArray | None]:
+    """Return the extra reduced stiffness that the online engine adds to ``red``, per field.
+
+    In kappa units: the projected prestress's geometric stiffness, else ``extra(field,
+    basis)``.
+    """
+
+    def extra_r(field: TemperatureField) -> NDArray | None:
+        if red.prestress is not None:
+            return red.prestress.geometric(*model.membrane_zone_values(field))
+        return None if extra is None else extra(field, red.basis)
+
+    return extra_r
+
+
 def _fewest_flutter_modes(
     red: ReducedModel,
     cert: Certificate,
@@ -583,13 +602,7 @@ def _fewest_flutter_modes(
     m = red.flutter_modes - 2
     while m >= m_min:
         trial = dataclasses.replace(red, flutter_modes=m)
-
-        def extra_r(field: TemperatureField, red: ReducedModel = trial) -> NDArray | None:
-            if red.prestress is not None:
-                return red.prestress.geometric(*model.membrane_zone_values(field))
-            return None if extra is None else extra(field, red.basis)
-
-        lam_err, f_err, worst, why = _errors(trial, model, refs, extra_r)
+        lam_err, f_err, worst, why = _errors(trial, model, refs, _online_extra(model, trial, extra))
         if why or lam_err > lambda_rtol or f_err > cfg.frequency_rtol:
             break
         log.info(
@@ -664,7 +677,8 @@ def build_certified_model(
     mu_refs = [] if membrane is None else [(f, thermal_buckling_factor(model, f)) for f in fields]
     onsets = [fa.flutter for _, fa in refs if fa.flutter.found]
     involved = max((max(r.modes or (2,)) for r in onsets), default=2)
-    m = cfg.flutter_modes if cfg.flutter_modes > 0 else max(4, involved + 1)
+    m_floor = max(4, involved + 1)
+    m = cfg.flutter_modes if cfg.flutter_modes > 0 else m_floor
     size = 3 * m + 12
     last = ""
     pod: _Pod | None = None
@@ -724,13 +738,7 @@ def build_certified_model(
         red = project(model, basis, m)
         if membrane is not None:
             red = dataclasses.replace(red, prestress=project_prestress(model, membrane, basis))
-
-        def extra_r(field: TemperatureField, red: ReducedModel = red) -> NDArray | None:
-            if red.prestress is not None:
-                return red.prestress.geometric(*model.membrane_zone_values(field))
-            return None if extra is None else extra(field, red.basis)
-
-        lam_err, f_err, worst, why = _errors(red, model, refs, extra_r)
+        lam_err, f_err, worst, why = _errors(red, model, refs, _online_extra(model, red, extra))
         mu_err, mu_where = (
             (math.nan, "") if membrane is None else _buckling_errors(red, model, mu_refs)
         )
@@ -770,7 +778,7 @@ def build_certified_model(
         if ok:
             if cfg.flutter_modes == 0:
                 red, cert = _fewest_flutter_modes(
-                    red, cert, max(4, involved + 1), model, refs, extra, lambda_rtol
+                    red, cert, m_floor, model, refs, extra, lambda_rtol
                 )
             return red, cert
         if (
