@@ -47,6 +47,13 @@ however narrow. Samples are placed at the frontier of the certified range with
 strides set by the reach; where the reach collapses the uncertified gap is
 bisected, which probes across a pair about to become significant.
 
+**A first guess.** Given a guess of the onset (``hint``), the first samples lie on a
+fixed grid around it (:data:`_HINT_GRID`) and are expanded in stacked calls, which cost
+about a fifth of one-at-a-time ones per sample. They enter the certificate as any
+sample does, in ascending order up to the first significant one, and the march goes
+on from what they certify. The certificate holds wherever the samples lie, so the guess
+changes the number of eigenproblems, not the result (to the root's tolerance).
+
 Two situations defeat plain discs, and are handled so:
 
 * *A pair at an exceptional point that stays below significance* (a weak
@@ -292,36 +299,52 @@ def _bounds(h: NDArray, h1: NDArray, close_rel: float = _CLOSE) -> tuple | None:
     xi = _inverse(x)
     if xi is None:
         return None
+    ok, b, nu, a_near, g, h_e, f_d = _rates(mu, x, xi, h, h1, close_rel)
+    if not ok:
+        return None
+    return mu, b, float(nu), a_near, g, float(h_e), f_d
+
+
+def _rates(
+    mu: NDArray, x: NDArray, xi: NDArray, h: NDArray, h1: NDArray, close_rel: float
+) -> tuple:
+    """Disc data of :func:`_bounds` from an eigen-decomposition ``h = x diag(mu) xi``.
+
+    Shapes ``(..., n)`` for ``mu`` and ``(..., n, n)`` for ``x``, ``xi`` and ``h`` (one
+    matrix or a stack); ``h1`` ``(n, n)``. Returns ``(ok, b_full, nu, a, g, h_e, f)``,
+    ``ok`` false where the decomposition is too ill-conditioned to bound (or not finite).
+    """
+    real = mu.dtype.kind != "c"
     # Balance the eigenvector scaling (rows of X^-1 and columns of X of equal norm).
     ax2 = x * x if real else x.real**2 + x.imag**2
     axi2 = xi * xi if real else xi.real**2 + xi.imag**2
-    sc = np.sqrt(np.sqrt(axi2.sum(axis=1) / ax2.sum(axis=0)))
-    x = x * sc
-    xi = xi / sc[:, None]
-    cond = float(np.abs(x).max() * np.abs(xi).max())
-    if not math.isfinite(cond) or cond > 1e12:
-        return None
-    n = mu.size
-    mb = xi @ np.hstack([h @ x, h1 @ x])
-    m0, b = mb[:, :n], mb[:, n:]
+    sc = np.sqrt(np.sqrt(axi2.sum(axis=-1) / ax2.sum(axis=-2)))
+    x = x * sc[..., None, :]
+    xi = xi / sc[..., :, None]
+    axes = (-2, -1) if mu.ndim > 1 else None
+    cond = np.abs(x).max(axis=axes) * np.abs(xi).max(axis=axes)
+    ok = np.isfinite(cond) & (cond <= 1e12)  # not finite where mu or x is not
+    n = mu.shape[-1]
+    mb = xi @ np.concatenate([h @ x, h1 @ x], axis=-1)
+    m0, b = mb[..., :n], mb[..., n:]
     # Centres are the eigenvalues; everything else of X^-1 H X is round-off, radius nu.
-    m0.flat[:: n + 1] -= mu
+    np.einsum("...ii->...i", m0)[...] -= mu  # a writable view of the diagonals
     # |(I + hE)^-1 - I| <= 1/3 and |(I + hE)^-1| |I + hE| <= 5/3 for |h| |E| <= 1/4.
-    nu = (5.0 / 3.0) * float(np.abs(m0).sum(axis=1).max())
-    dc = mu[None, :] - mu[:, None]
+    nu = (5.0 / 3.0) * np.abs(m0).sum(axis=-1).max(axis=-1)
+    dc = mu[..., None, :] - mu[..., :, None]
     am = np.abs(mu)
-    close = np.abs(dc) <= (0.5 * close_rel) * (am[:, None] + am[None, :])
+    close = np.abs(dc) <= (0.5 * close_rel) * (am[..., :, None] + am[..., None, :])
     b_close = b * close  # the diagonal and the coupling of close eigenvalues
     dc[close] = 1.0
     e = (b - b_close) / dc
     f = b @ e - e @ b_close
-    bd = b.diagonal()
-    a_near = np.abs(b_close).sum(axis=1) - np.abs(bd)
-    f_rows = np.abs(f).sum(axis=1)
-    g = f_rows + f_rows.max() / 3.0
-    e_norm = float(np.abs(e).sum(axis=1).max())
-    h_e = _NEUMANN / e_norm if e_norm > 0.0 else math.inf
-    return mu, b, nu, a_near, g, h_e, f.diagonal().copy()
+    bd = b.diagonal(axis1=-2, axis2=-1)
+    a_near = np.abs(b_close).sum(axis=-1) - np.abs(bd)
+    f_rows = np.abs(f).sum(axis=-1)
+    g = f_rows + f_rows.max(axis=-1, keepdims=True) / 3.0
+    e_norm = np.abs(e).sum(axis=-1).max(axis=-1)
+    h_e = np.divide(_NEUMANN, e_norm, out=np.full_like(e_norm, math.inf), where=e_norm > 0.0)
+    return ok, b, nu, a_near, g, h_e, f.diagonal(axis1=-2, axis2=-1).copy()
 
 
 def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) -> _Sample | None:
@@ -339,10 +362,57 @@ def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) 
     return _Sample(lam, mu, b, nu, a_near, g, h_e, min(h_e, float(safe[worst])), worst, h12, h3m)
 
 
+def _expand_batch(
+    diag: NDArray, a_hat: NDArray, lams: NDArray, tol: float, kmax: float
+) -> list[_Sample | None]:
+    """:func:`_expand` at each of ``lams`` ``(k,)``, in stacked calls.
+
+    The same similarity, discs and reaches, one sample (or ``None``) per ``lambda``; the
+    stacked eigen-decomposition is NumPy's (LAPACK ``geev`` per matrix). Where a stacked
+    call fails (a singular eigenvector matrix, no convergence) each sample is redone alone.
+    """
+    hs = diag + lams[:, None, None] * a_hat
+    try:
+        mu, x = np.linalg.eig(hs)
+        xi = np.linalg.inv(x)
+    except np.linalg.LinAlgError:
+        return [_expand(diag, a_hat, float(lam), tol, kmax) for lam in lams]
+    ok, b, nu, a_near, g, h_e, f_d = _rates(mu, x, xi, hs, a_hat, _CLOSE)
+    bdiag = np.einsum("kii->ki", b)
+    h12, h3m = _disc_parts(mu, bdiag, nu, a_near, g, f_d, tol, kmax)
+    safe = _combine(mu, h12, h3m)
+    worst = safe.argmin(axis=-1)
+    out: list[_Sample | None] = []
+    for k in range(lams.size):
+        if not ok[k]:
+            out.append(None)
+            continue
+        mk, bk = mu[k], b[k]
+        if mk.dtype.kind == "c" and not mk.imag.any():  # a real spectrum in a complex stack
+            mk, bk = mk.real.copy(), bk.real.copy()
+        w = int(worst[k])
+        out.append(
+            _Sample(
+                float(lams[k]),
+                mk,
+                bk,
+                float(nu[k]),
+                a_near[k],
+                g[k],
+                float(h_e[k]),
+                min(float(h_e[k]), float(safe[k, w])),
+                w,
+                h12[k],
+                h3m[k],
+            )
+        )
+    return out
+
+
 def _disc_parts(
     c: NDArray,
     bdiag: NDArray,
-    nu: float,
+    nu: float | NDArray,
     a: NDArray,
     g: NDArray,
     f_d: NDArray,
@@ -353,7 +423,8 @@ def _disc_parts(
 
     Centres ``c``, centre rates ``bdiag`` (first order) and ``f_d`` (second order),
     radius rates ``a`` and ``g``, all ``(n,)``, round-off radius ``nu`` (the discs of
-    :func:`_bounds`). Returns ``h12`` ``(n,)``, the largest ``|h|`` over which a disc
+    :func:`_bounds`); or a stack of such discs, ``(k, n)`` and ``nu`` ``(k,)``, with
+    results stacked the same way. Returns ``h12`` ``(n,)``, the largest ``|h|`` over which a disc
     lies beyond the window or cannot hold a significant eigenvalue (:func:`_safe_reaches`
     (1), (2)), and ``h3m`` ``(n, n)``, over which two discs stay disjoint (``inf`` on the
     diagonal).
@@ -365,7 +436,8 @@ def _disc_parts(
     significant eigenvalue while ``(1 + tol) radius <= tol (|c| - |h| |b| - h^2 |f|)``,
     and any other disc while ``(1 + tol) (radius + |h| |b| + h^2 |f|) <= tol |c| - |Im c|``.
     """
-    n = c.size
+    n = c.shape[-1]
+    nu_c = np.asarray(nu)[..., None]  # a scalar, or one per matrix of a stack
     bd = np.abs(bdiag)
     fd = np.abs(f_d)
     g_off = g - fd  # the radius rate around the moving centre
@@ -377,29 +449,48 @@ def _disc_parts(
     else:
         g2 = k2 * g_off + tol * fd
         a2 = k2 * a + tol * bd
+    lead = c.shape[:-1]
+
+    def pairwise(v: NDArray) -> NDArray:
+        return v.reshape(*lead, n * n)
+
     # The three conditions in one call (elementwise): (1) and (2) per disc, (3) per pair.
     h = _quad_reach(
         np.concatenate(
-            [g, g2, (g_off[:, None] + g_off[None, :] + np.abs(f_d[:, None] - f_d[None, :])).ravel()]
+            [
+                g,
+                g2,
+                pairwise(
+                    g_off[..., :, None]
+                    + g_off[..., None, :]
+                    + np.abs(f_d[..., :, None] - f_d[..., None, :])
+                ),
+            ],
+            axis=-1,
         ),
         np.concatenate(
             [
                 bd + a,
                 a2,
-                (np.abs(bdiag[:, None] - bdiag[None, :]) + (a[:, None] + a[None, :])).ravel(),
-            ]
+                pairwise(
+                    np.abs(bdiag[..., :, None] - bdiag[..., None, :])
+                    + (a[..., :, None] + a[..., None, :])
+                ),
+            ],
+            axis=-1,
         ),
         np.concatenate(
             [
-                c.real - (kmax + nu),
-                tol * np.abs(c) - np.abs(c.imag) - k2 * nu,
-                (np.abs(c[:, None] - c[None, :]) - 2.0 * nu).ravel(),
-            ]
+                c.real - (kmax + nu_c),
+                tol * np.abs(c) - np.abs(c.imag) - k2 * nu_c,
+                pairwise(np.abs(c[..., :, None] - c[..., None, :]) - 2.0 * nu_c[..., None]),
+            ],
+            axis=-1,
         ),
     )
-    h3m = h[2 * n :].reshape(n, n)
-    h3m.flat[:: n + 1] = np.inf
-    return np.maximum(h[:n], h[n : 2 * n]), h3m
+    h3m = h[..., 2 * n :].reshape(*lead, n, n)
+    np.einsum("...ii->...i", h3m)[...] = np.inf
+    return np.maximum(h[..., :n], h[..., n : 2 * n]), h3m
 
 
 def _combine(c: NDArray, h12: NDArray, h3m: NDArray, exempt: NDArray | None = None) -> NDArray:
@@ -411,7 +502,7 @@ def _combine(c: NDArray, h12: NDArray, h3m: NDArray, exempt: NDArray | None = No
     if exempt is not None:
         h3m = h3m.copy()
         h3m[exempt[:, None], exempt[None, :]] = np.inf
-    iso = h3m.min(axis=1)
+    iso = h3m.min(axis=-1)
     if exempt is None:
         if c.dtype.kind == "c":
             iso[c.imag != 0.0] = -np.inf
@@ -631,6 +722,11 @@ class _Search:
         self.evaluations += 1
         return _expand(self.diag, self.a_hat, float(lam), self.tol, self.kmax)
 
+    def sample_batch(self, lams: NDArray) -> list[_Sample | None]:
+        """Evaluate the expansions at ``lams`` in stacked calls (:func:`_expand_batch`)."""
+        self.evaluations += lams.size
+        return _expand_batch(self.diag, self.a_hat, lams, self.tol, self.kmax)
+
     def members(
         self, ref: _Sample, pair: NDArray, lam: float, vectors: bool = False
     ) -> tuple[NDArray, NDArray | None]:
@@ -680,6 +776,95 @@ def _weights(vectors: NDArray, natural: NDArray) -> NDArray:
     return np.sum(np.abs(natural @ q) ** 2, axis=1)
 
 
+class _Cover:
+    """What the samples of one search certify so far (see :func:`coalescence_boundary`).
+
+    ``cert``: no significant eigenvalue on ``[0, cert]``; ``islands``: certified
+    intervals beyond it; ``sig``: the lowest significant sample ``(sample, pair, exempt
+    reach)``; ``anchor``: on ``(anchor, sig]`` only its pair can be significant (its
+    eigenvalues at samples in ``track``); ``step``, ``fill_step``, ``last`` and
+    ``trend`` steer where the next sample goes. :meth:`absorb` adds a sample; the
+    certificate does not depend on the order in which samples are added.
+    """
+
+    def __init__(self, srch: _Search, r0: float, lam_max: float) -> None:
+        self.srch = srch
+        self.cert = max(r0, 0.0)
+        self.step = max(r0, 1e-9 * lam_max)
+        self.islands: list[tuple[float, float]] = []
+        self.sig: tuple[_Sample, NDArray, float] | None = None
+        self.anchor = math.inf
+        self.last: tuple[float, float] | None = None  # the previous sample and its reach
+        self.trend: float | None = None  # where the last two reaches extrapolate to 0
+        self.fill_step = self.step  # stride of the fill below an island: the last reach
+        self.track: list[tuple[float, NDArray]] = []
+
+    def absorb(self, s: _Sample) -> None:
+        """Add the certificate of the sample ``s``."""
+        srch, lam = self.srch, s.lam
+        found = _pair(s, srch.tol, srch.kmax)
+        if found is not None:
+            r_p = _reach(s, found) if found.size == 2 else 0.0
+            self.sig = (s, found, max(r_p, 0.0))
+            self.anchor = s.lam - max(r_p, 0.0)
+            self.track = [(s.lam, s.mu[found])] if found.size == 2 else []
+            self.islands = [iv for iv in self.islands if iv[0] < lam]
+            return
+        r = max(s.reach, 0.0)
+        if self.extend(s) and self.anchor <= self.cert:
+            return
+        if r < _COLLAPSE * self.step and s.limiting >= 0:
+            # The discs collapse (a pair near an exceptional point): keep the pair as a
+            # Schur block.
+            i = s.limiting
+            gaps = np.abs(s.mu - s.mu[i])
+            gaps[i] = np.inf
+            pair_idx = np.array([i, int(np.argmin(gaps))])
+            srch.evaluations += 1
+            r = max(r, _pair_reach(srch.diag, srch.a_hat, lam, srch.tol, srch.kmax, pair_idx))
+        last = self.last
+        if self.sig is None and last is not None and r < 0.7 * last[1] and lam > last[0]:
+            zero = lam + r * (lam - last[0]) / (last[1] - r)
+            self.trend = zero + max(r, 1e-9 * zero)
+        self.last = (lam, r)
+        self.fill_step = max(r, 1e-12 * lam)
+        if lam - r <= self.cert:
+            self.cert = max(self.cert, lam + r)
+            while self.islands and self.islands[0][0] <= self.cert:
+                self.cert = max(self.cert, self.islands.pop(0)[1])
+        else:
+            self.islands.append((lam - r, lam + r))
+            self.islands.sort()
+        # The probing stride never shrinks: where the reach collapses (a pair nearing
+        # significance) the next probe lands beyond it, and the gap left below is filled
+        # (and bisected) from the certified side.
+        self.step = max(r, self.step)
+
+    def extend(self, s: _Sample) -> bool:
+        """Extend the range where only the significant pair can be significant.
+
+        Below a significant sample, discs of ``s`` (not significant) that exempt the pair
+        (tracked by continuity) and reach the range already settled extend it down to
+        their own reach. Returns whether they did.
+        """
+        if self.sig is None or not self.track or s.lam >= self.sig[0].lam:
+            return False
+        idx = _pick_pair(s.mu, _nearest(self.track, s.lam))
+        r_e = _reach(s, idx)
+        if s.lam + r_e >= self.anchor and r_e > max(s.reach, 0.0):
+            self.anchor = min(self.anchor, s.lam - r_e)
+            self.track.append((s.lam, s.mu[idx]))
+            return True
+        return False
+
+
+#: Points of the stacked first round of a search with an onset ``hint``, as fractions of
+#: the hint: dense below it, where the reaches shrink, and a few beyond it.
+_HINT_GRID = np.array(
+    [0.0, 0.2, 0.4, 0.58, 0.72, 0.83, 0.9, 0.945, 0.972, 0.987, 0.995, 1.003, 1.012, 1.03]
+)
+
+
 def coalescence_boundary(
     kappa: NDArray,
     a_hat: NDArray,
@@ -688,6 +873,7 @@ def coalescence_boundary(
     kappa_max: float | None = None,
     natural: NDArray | None = None,
     max_evaluations: int = 2000,
+    hint: float | None = None,
 ) -> FlutterResult:
     """Find the certified onset of coalescence flutter of ``diag(kappa) + lambda A_hat``.
 
@@ -704,6 +890,10 @@ def coalescence_boundary(
     natural : ``(n_nat, n)`` coordinates of the basis vectors in the natural modes (for
         the mode numbers); default: the basis coordinates in ascending ``kappa``
     max_evaluations : budget of eigen-decompositions before giving up the certificate
+    hint : a guess of ``lambda_cr`` (for instance the previous one of a monitor); the
+        first samples are then expanded in one stacked call at points around it
+        (:data:`_HINT_GRID`). Only the speed depends on it: the certificate and the result
+        are those of the samples, wherever they are.
     """
     kappa = np.asarray(kappa, dtype=float)
     a_hat = np.asarray(a_hat, dtype=float)
@@ -717,7 +907,13 @@ def coalescence_boundary(
     def not_found(certified: bool) -> FlutterResult:
         return FlutterResult(False, math.nan, math.nan, None, lam_max, srch.evaluations, certified)
 
-    s0 = srch.sample(0.0)
+    first: list[_Sample | None] = []
+    if hint is not None and math.isfinite(hint) and 0.0 < hint:
+        grid = np.minimum(float(hint) * _HINT_GRID, lam_max)
+        first = srch.sample_batch(np.unique(grid))
+        s0 = first.pop(0)
+    else:
+        s0 = srch.sample(0.0)
     if s0 is None:
         return not_found(False)
     if _pair(s0, tol, kmax) is not None:
@@ -725,108 +921,69 @@ def coalescence_boundary(
         return FlutterResult(
             True, 0.0, float(mu.real.min()), None, lam_max, srch.evaluations, True, 0.0
         )
-    r0 = s0.reach
-    cert = max(r0, 0.0)  # no significant eigenvalue on [0, cert]
-    step = max(r0, 1e-9 * lam_max)
-    islands: list[tuple[float, float]] = []  # certified intervals beyond ``cert``
-    sig: tuple[_Sample, NDArray, float] | None = None  # (sample, pair, exempt reach)
-    anchor = math.inf  # below a significant sample: only its pair can be significant above
-    last: tuple[float, float] | None = None  # the previous sample and its reach
-    trend: float | None = None  # where the reaches of the last two samples extrapolate to 0
-    fill_step = step  # stride of the fill below an island: the last reach
-    track: list[tuple[float, NDArray]] = []  # the pair's eigenvalues at samples
+    st = _Cover(srch, s0.reach, lam_max)
+    below: list[_Sample] = []
+    for s in first:  # ascending; above the first significant one they are not needed
+        if s is not None:
+            st.absorb(s)
+            if st.sig is not None:
+                break
+            below.append(s)
+    if st.sig is not None:
+        # Down from the significant sample, the stacked samples below it may show that only
+        # its pair can be significant on the rest of the way.
+        for s in reversed(below):
+            if st.anchor <= st.cert or not st.extend(s):
+                break
     while True:
         if srch.evaluations >= srch.limit:
             return (
                 not_found(False)
-                if sig is None
-                else _finish(srch, sig, cert, lam_max, natural, certified=False)
+                if st.sig is None
+                else _finish(srch, st.sig, st.cert, lam_max, natural, certified=False)
             )
-        if sig is not None:
-            s_p, pair, r_p = sig
+        cert = st.cert
+        if st.sig is not None:
+            s_p, pair, r_p = st.sig
             if s_p.lam - r_p <= cert:
-                return _finish(srch, sig, cert, lam_max, natural, certified=True)
+                return _finish(srch, st.sig, cert, lam_max, natural, certified=True)
             upper = s_p.lam - r_p
-            if anchor <= cert:
+            if st.anchor <= cert:
                 # Only the pair can be significant on (cert, s_p.lam]: settle it there.
-                return _finish(srch, sig, cert, lam_max, natural, certified=True, track=track)
-            upper = min(upper, anchor)
+                return _finish(srch, st.sig, cert, lam_max, natural, certified=True, track=st.track)
+            upper = min(upper, st.anchor)
         elif cert >= lam_max:
             return not_found(True)
         else:
             upper = lam_max
-        if islands and islands[0][0] < upper:
-            upper = islands[0][0]
+        if st.islands and st.islands[0][0] < upper:
+            upper = st.islands[0][0]
         gap = upper - cert
-        if sig is not None:
+        if st.sig is not None:
             lam = cert + 0.5 * gap  # bisect the gap below the significant sample
-        elif islands:
+        elif st.islands:
             # Fill the gap below the first island with strides of the last reach; where
             # that has collapsed (a pair nearing significance) bisect it, which probes
             # across.
-            lam = cert + (
-                0.5 * gap if fill_step < _COLLAPSE * 10.0 * gap else min(fill_step, 0.5 * gap)
-            )
+            fill = st.fill_step
+            lam = cert + (0.5 * gap if fill < _COLLAPSE * 10.0 * gap else min(fill, 0.5 * gap))
         else:
-            lam = min(cert + step, lam_max)
-            if trend is not None and trend > lam:
+            lam = min(cert + st.step, lam_max)
+            if st.trend is not None and st.trend > lam:
                 # The reach shrinks linearly towards a point (a pair nearing significance,
                 # or an exceptional point): probe just beyond it.
-                lam = min(trend, lam_max)
-            trend = None
+                lam = min(st.trend, lam_max)
+            st.trend = None
         if lam <= cert * (1.0 + 1e-15):
-            if sig is None:
+            if st.sig is None:
                 return not_found(False)
-            return _finish(srch, sig, cert, lam_max, natural, certified=False)
+            return _finish(srch, st.sig, cert, lam_max, natural, certified=False)
         s = srch.sample(lam)
         if s is None:
             # An exceptional point at this very sample: try nearer ones.
-            step = 0.5 * (lam - cert)
+            st.step = 0.5 * (lam - cert)
             continue
-        found = _pair(s, tol, kmax)
-        if found is not None:
-            r_p = _reach(s, found) if found.size == 2 else 0.0
-            sig = (s, found, max(r_p, 0.0))
-            anchor = s.lam - max(r_p, 0.0)
-            track = [(s.lam, s.mu[found])] if found.size == 2 else []
-            islands = [iv for iv in islands if iv[0] < lam]
-            continue
-        r = max(s.reach, 0.0)
-        if sig is not None and track:
-            # Below a significant sample: discs that exempt the pair (tracked by
-            # continuity) extend the range where only the pair can be significant.
-            idx = _pick_pair(s.mu, _nearest(track, lam))
-            r_e = _reach(s, idx)
-            if lam + r_e >= anchor and r_e > r:
-                anchor = min(anchor, lam - r_e)
-                track.append((lam, s.mu[idx]))
-                if anchor <= cert:
-                    continue
-        if r < _COLLAPSE * step and s.limiting >= 0:
-            # The discs collapse (a pair near an exceptional point): keep the pair as a
-            # Schur block.
-            i = s.limiting
-            gaps = np.abs(s.mu - s.mu[i])
-            gaps[i] = np.inf
-            pair_idx = np.array([i, int(np.argmin(gaps))])
-            srch.evaluations += 1
-            r = max(r, _pair_reach(srch.diag, srch.a_hat, lam, tol, kmax, pair_idx))
-        if sig is None and last is not None and r < 0.7 * last[1] and lam > last[0]:
-            zero = lam + r * (lam - last[0]) / (last[1] - r)
-            trend = zero + max(r, 1e-9 * zero)
-        last = (lam, r)
-        fill_step = max(r, 1e-12 * lam)
-        if lam - r <= cert:
-            cert = max(cert, lam + r)
-            while islands and islands[0][0] <= cert:
-                cert = max(cert, islands.pop(0)[1])
-        else:
-            islands.append((lam - r, lam + r))
-            islands.sort()
-        # The probing stride never shrinks: where the reach collapses (a pair nearing
-        # significance) the next probe lands beyond it, and the gap left below is filled
-        # (and bisected) from the certified side.
-        step = max(r, step)
+        st.absorb(s)
 
 
 def _nearest(track: list[tuple[float, NDArray]], lam: float) -> NDArray:

@@ -71,7 +71,7 @@ from .analysis import (
 )
 from .config import LAMBDA_RTOL, ConfigError, FlutterConfig
 from .envelope import Envelope
-from .flutter import FlutterResult, coalescence_boundary
+from .flutter import FlutterResult, coalescence_boundary, two_mode_estimate
 from .membrane import (
     ReducedMembrane,
     ReducedPrestress,
@@ -213,6 +213,10 @@ class ReducedModel:
     flutter_modes : ``m``, modes of the online flutter basis
     prestress : the reduced thermal prestress on ``basis`` (restrained in-plane edges), or
         ``None``
+    onset_ratio : median over the envelope's validation fields of ``lambda_cr`` over the
+        two-mode estimate of the flutter basis (:func:`onset_ratio`); times the estimate,
+        the search's first guess of ``lambda_cr`` (only its speed depends on it). ``nan``:
+        no guess
     """
 
     basis: NDArray
@@ -221,6 +225,7 @@ class ReducedModel:
     c_aero: NDArray
     flutter_modes: int
     prestress: ReducedPrestress | None = None
+    onset_ratio: float = math.nan
 
     @property
     def size(self) -> int:
@@ -320,11 +325,17 @@ class ReducedModel:
             a_w,
         )
 
-    def flutter(self, prob: OnlineProblem, cfg: FlutterConfig) -> FlutterResult:
+    def flutter(
+        self, prob: OnlineProblem, cfg: FlutterConfig, hint: float | None = None
+    ) -> FlutterResult:
         """Search the flutter basis of ``prob`` for the certified coalescence onset.
 
-        See :func:`~flutter_monitor.core.flutter.coalescence_boundary`.
+        See :func:`~flutter_monitor.core.flutter.coalescence_boundary`. ``hint`` is a guess
+        of ``lambda_cr`` (default: ``onset_ratio`` times the two-mode estimate); only the
+        speed of the search depends on it.
         """
+        if hint is None and math.isfinite(self.onset_ratio):
+            hint = self.onset_ratio * two_mode_estimate(prob.kappa_f, prob.a_f)
         return coalescence_boundary(
             prob.kappa_f,
             prob.a_f,
@@ -332,6 +343,7 @@ class ReducedModel:
             cfg.imag_tolerance,
             kappa_max=prob.kappa_max,
             natural=prob.natural_f,
+            hint=hint,
         )
 
 
@@ -625,12 +637,43 @@ def _fewest_flutter_modes(
     return red, cert
 
 
+def onset_ratio(
+    red: ReducedModel,
+    model: PanelModel,
+    fields: Sequence[TemperatureField],
+    extra: Callable[[TemperatureField, NDArray], NDArray | None] | None = None,
+) -> float:
+    """Median over ``fields`` of the online ``lambda_cr`` over the two-mode estimate.
+
+    The estimate (:func:`~flutter_monitor.core.flutter.two_mode_estimate` of the online
+    flutter basis) neglects the other modes, so its ratio to ``lambda_cr`` depends on the
+    panel but changes little across its envelope while the coalescing pair stays the
+    same. ``nan`` when no field has a certified onset.
+    """
+    extra_r = _online_extra(model, red, extra)
+    cfg = model.config.flutter
+    ratios = []
+    for field in fields:
+        try:
+            prob = red.online_problem(model.zone_q(field), extra_r(field))
+        except (SingularPanelError, np.linalg.LinAlgError):
+            continue
+        res = red.flutter(prob, cfg)
+        est = two_mode_estimate(prob.kappa_f, prob.a_f)
+        if res.found and res.certified and 0.0 < est < math.inf:
+            ratios.append(res.lambda_cr / est)
+    return float(np.median(ratios)) if ratios else math.nan
+
+
 def build_certified_model(
     model: PanelModel,
     extra: Callable[[TemperatureField, NDArray], NDArray | None] | None = None,
     membrane: ReducedMembrane | None = None,
 ) -> tuple[ReducedModel, Certificate]:
     """Build the online reduced model and certify it on the envelope (module docstring).
+
+    The model's :attr:`~ReducedModel.onset_ratio` is calibrated on the validation fields
+    of the certified envelope (:func:`onset_ratio`).
 
     ``extra(field, basis)`` gives an optional extra reduced stiffness in kappa units on
     ``basis``, as a caller adds it online. With restrained in-plane edges (and no
@@ -645,6 +688,17 @@ def build_certified_model(
     ``reduced.max_size`` (module docstring: an automatic tightened ``lambda_rtol`` falls
     back to :data:`~flutter_monitor.core.config.LAMBDA_RTOL`).
     """
+    red, cert = _certified_model(model, extra, membrane)
+    fields = cert.envelope.validation_fields(model.config.reduced.validation_fields)
+    return replace(red, onset_ratio=onset_ratio(red, model, fields, extra)), cert
+
+
+def _certified_model(
+    model: PanelModel,
+    extra: Callable[[TemperatureField, NDArray], NDArray | None] | None,
+    membrane: ReducedMembrane | None,
+) -> tuple[ReducedModel, Certificate]:
+    """Build and certify the model of :func:`build_certified_model`, before its calibration."""
     cfg = model.config.reduced
     lambda_rtol = model.config.lambda_rtol
     # An automatic target tightened for the robust margin: the first basis that meets the

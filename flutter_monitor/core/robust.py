@@ -397,7 +397,8 @@ def robust_bound(
         prob_p = reduced.online_problem(st * zq_p, extra.reshape(r, r))
         # Only an onset below the first-order bound can lower it: search up to there.
         lam_lin = float(model.lambda_from_q(q_lin, beta))
-        res_p = reduced.flutter(prob_p, replace(fcfg, lambda_max=min(lam_lin, fcfg.lambda_max)))
+        lam_top = min(lam_lin, fcfg.lambda_max)
+        res_p = reduced.flutter(prob_p, replace(fcfg, lambda_max=lam_top), hint=lam_top)
     except (ValueError, np.linalg.LinAlgError, RuntimeError) as exc:
         return unavailable(f"the design point cannot be evaluated ({exc})", sens)
     if not res_p.certified:
