@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 from flutter_monitor import FlutterMonitor
@@ -11,8 +12,11 @@ from flutter_monitor.core.reduced import _errors, _online_extra
 
 def validation_errors(mon: FlutterMonitor, flutter_modes: int, refs: list) -> tuple:
     """The certification's ``(lambda error, frequency error, failure reason)`` of ``mon``'s
-    basis with ``flutter_modes`` flutter modes, on the full-path results ``refs``."""
-    red = replace(mon.reduced, flutter_modes=flutter_modes)
+    basis with ``flutter_modes`` flutter modes, on the full-path results ``refs``.
+
+    As the certification computed them: before the model's first guesses of the onset are
+    calibrated (they change the search's path, so its last digits, not its result)."""
+    red = replace(mon.reduced, flutter_modes=flutter_modes, onset_ratio=math.nan, onset_guess=None)
     lam_err, f_err, _, why = _errors(red, mon.model, refs, _online_extra(mon.model, red, None))
     return lam_err, f_err, why
 

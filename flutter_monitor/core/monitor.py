@@ -435,7 +435,11 @@ class FlutterMonitor:
             freqs = omega_ref * omega / (2 * np.pi)
         else:
             if self.reduced is not None:
-                result = self.reduced.flutter(prob, cfg.flutter)
+                # The first guess of the onset (speed only): the envelope's table for the
+                # linear field, else the reduced model's own.
+                table = self.reduced.onset_guess
+                hint = table(t_le, t_te) if table is not None and field is None else None
+                result = self.reduced.flutter(prob, cfg.flutter, hint=hint)
             else:
                 result = fa.flutter
             mu = np.sort(_eigvals(k_w + lam_now * a_w))[:N_REPORTED]

@@ -80,6 +80,7 @@ from .membrane import (
     project_prestress,
 )
 from .model import PanelModel
+from .onset_guess import OnsetGuess, tabulate
 from .thermal import LinearField, TemperatureField
 
 __all__ = [
@@ -213,10 +214,12 @@ class ReducedModel:
     flutter_modes : ``m``, modes of the online flutter basis
     prestress : the reduced thermal prestress on ``basis`` (restrained in-plane edges), or
         ``None``
-    onset_ratio : median over the envelope's validation fields of ``lambda_cr`` over the
-        two-mode estimate of the flutter basis (:func:`onset_ratio`); times the estimate,
-        the search's first guess of ``lambda_cr`` (only its speed depends on it). ``nan``:
-        no guess
+    onset_ratio : ``lambda_cr`` over the two-mode estimate of the flutter basis, a median
+        over the envelope (:func:`calibrate`); times the estimate, the search's first guess
+        of ``lambda_cr`` where :attr:`onset_guess` has none. ``nan``: no guess
+    onset_guess : the online ``lambda_cr`` tabulated over the envelope, the search's first
+        guess for a linear field (:func:`calibrate`), or ``None``. Only the speed of the
+        search depends on the guesses
     """
 
     basis: NDArray
@@ -226,6 +229,7 @@ class ReducedModel:
     flutter_modes: int
     prestress: ReducedPrestress | None = None
     onset_ratio: float = math.nan
+    onset_guess: OnsetGuess | None = None
 
     @property
     def size(self) -> int:
@@ -637,32 +641,42 @@ def _fewest_flutter_modes(
     return red, cert
 
 
-def onset_ratio(
+def calibrate(
     red: ReducedModel,
     model: PanelModel,
-    fields: Sequence[TemperatureField],
+    envelope: Envelope,
     extra: Callable[[TemperatureField, NDArray], NDArray | None] | None = None,
-) -> float:
-    """Median over ``fields`` of the online ``lambda_cr`` over the two-mode estimate.
+) -> ReducedModel:
+    """Return ``red`` with its first guesses of the onset (only the search's speed uses them).
 
-    The estimate (:func:`~flutter_monitor.core.flutter.two_mode_estimate` of the online
-    flutter basis) neglects the other modes, so its ratio to ``lambda_cr`` depends on the
-    panel but changes little across its envelope while the coalescing pair stays the
-    same. ``nan`` when no field has a certified onset.
+    :attr:`~ReducedModel.onset_guess`: the online ``lambda_cr`` tabulated over
+    ``envelope`` (:func:`~flutter_monitor.core.onset_guess.tabulate`);
+    :attr:`~ReducedModel.onset_ratio`: the median over the table's nodes of ``lambda_cr``
+    over the two-mode estimate of the flutter basis, which depends on the panel but
+    changes little while the coalescing pair stays the same (the guess for fields that the
+    table does not cover).
     """
     extra_r = _online_extra(model, red, extra)
     cfg = model.config.flutter
-    ratios = []
-    for field in fields:
+    ratios: list[float] = []
+
+    def onset(t_le: float, t_te: float) -> float:
+        field = LinearField(t_le, t_te)
         try:
             prob = red.online_problem(model.zone_q(field), extra_r(field))
         except (SingularPanelError, np.linalg.LinAlgError):
-            continue
+            return math.nan
         res = red.flutter(prob, cfg)
+        if not (res.found and res.certified):
+            return math.nan
         est = two_mode_estimate(prob.kappa_f, prob.a_f)
-        if res.found and res.certified and 0.0 < est < math.inf:
+        if 0.0 < est < math.inf:
             ratios.append(res.lambda_cr / est)
-    return float(np.median(ratios)) if ratios else math.nan
+        return float(res.lambda_cr)
+
+    guess = tabulate(onset, envelope)
+    ratio = float(np.median(ratios)) if ratios else math.nan
+    return replace(red, onset_ratio=ratio, onset_guess=guess)
 
 
 def build_certified_model(
@@ -672,8 +686,8 @@ def build_certified_model(
 ) -> tuple[ReducedModel, Certificate]:
     """Build the online reduced model and certify it on the envelope (module docstring).
 
-    The model's :attr:`~ReducedModel.onset_ratio` is calibrated on the validation fields
-    of the certified envelope (:func:`onset_ratio`).
+    The model's first guesses of the onset are calibrated on the certified envelope
+    (:func:`calibrate`).
 
     ``extra(field, basis)`` gives an optional extra reduced stiffness in kappa units on
     ``basis``, as a caller adds it online. With restrained in-plane edges (and no
@@ -689,8 +703,7 @@ def build_certified_model(
     back to :data:`~flutter_monitor.core.config.LAMBDA_RTOL`).
     """
     red, cert = _certified_model(model, extra, membrane)
-    fields = cert.envelope.validation_fields(model.config.reduced.validation_fields)
-    return replace(red, onset_ratio=onset_ratio(red, model, fields, extra)), cert
+    return calibrate(red, model, cert.envelope, extra), cert
 
 
 def _certified_model(

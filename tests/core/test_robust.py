@@ -162,15 +162,17 @@ def test_sensitivities_equal_full_path_differences(width, angle) -> None:
     assert rb.note == "" and not any("only as accurate" in s for s in r.reasons)
     _, pair = full_q_cr(perturbed_config(cfg, np.zeros(len(rb.names))), FIELD, beta_of_mach(MACH))
     for i, name in enumerate(rb.names):
-        # Density: a larger step, as the full path's solver noise (~1e-8 in q) is all
-        # there is to difference.
-        step = {"density": 5e-2}.get(name, 0.2 if name.startswith("theta") else 1e-3)
+        if name == "density":
+            continue  # below: its derivative is zero, and the difference is solver noise
+        step = 0.2 if name.startswith("theta") else 1e-3
         fd = _fd(cfg, i, step, pair)
         assert rb.sensitivities[i] == pytest.approx(fd, rel=1e-3, abs=1e-6), name
     # The density moves no undamped onset (a scalar mass factor): exactly zero, and the
-    # full path agrees to its solver noise.
+    # full path agrees to its solver noise. That noise is the Ritz basis's size: it keeps
+    # 37 to 39 vectors as the density moves by up to 20 % (numpy 2.4.6, scipy 1.17.1),
+    # and q_cr by up to 3.7e-7; over a central step of 2 x 0.2, at most 2e-6.
     assert rb.sensitivities[rb.names.index("density")] == 0.0
-    assert abs(_fd(cfg, 5, 0.2, pair)) < 1e-6
+    assert abs(_fd(cfg, 5, 0.2, pair)) < 2e-6
     # A symmetric laminate's onset scales as D ~ t^3.
     assert rb.sensitivities[rb.names.index("thickness")] == pytest.approx(3.0, abs=1e-4)
 

@@ -100,38 +100,51 @@ def _monitor(path: str) -> FlutterMonitor:
     return FlutterMonitor.from_yaml(path)
 
 
-def test_monitor_hint_is_calibrated_and_does_not_change_the_onset():
+def _plain(red, prob, cfg):
+    return coalescence_boundary(
+        prob.kappa_f,
+        prob.a_f,
+        cfg.lambda_max,
+        cfg.imag_tolerance,
+        kappa_max=prob.kappa_max,
+        natural=prob.natural_f,
+    )
+
+
+def test_monitor_guesses_are_calibrated_and_do_not_change_the_onset():
     mon = _monitor(str(DEFAULT_YAML))
     red = mon.reduced
-    assert red is not None
-    # lambda_cr over the two-mode estimate: a panel property, positive and of order one.
-    assert 0.3 < red.onset_ratio < 3.0
+    assert red is not None and red.onset_guess is not None
     cfg = mon.config.flutter
+    table = red.onset_guess
+    # The table's nodes are the online onsets there (the coordinates of onset_guess).
+    i, j = 3, 2
+    t_mean, share = float(table.means[i]), float(table.shares[j])
+    half = 0.5 * share * min(mon.certificate.envelope.gradient_max_c, 2 * (t_mean - table.means[0]))
+    prob = red.online_problem(mon.model.zone_q(LinearField(t_mean + half, t_mean - half)))
+    assert table.values[i, j] == pytest.approx(_plain(red, prob, cfg).lambda_cr, rel=1e-9)
+    assert table(t_mean + half, t_mean - half) == pytest.approx(table.values[i, j], rel=1e-12)
     rng = np.random.default_rng(7)
-    ratios = []
-    for _ in range(6):
-        t_le = float(rng.uniform(20.0, 250.0))
-        t_te = t_le + float(rng.uniform(-60.0, 60.0))
+    env = mon.certificate.envelope
+    ratios, errors = [], []
+    while len(errors) < 8:
+        t_le, t_te = (float(t) for t in rng.uniform(env.t_min_c, env.t_max_c, 2))
+        if not env.contains(t_le, t_te):
+            continue
         prob = red.online_problem(mon.model.zone_q(LinearField(t_le, t_te)))
-        hinted = red.flutter(prob, cfg)
-        plain = coalescence_boundary(
-            prob.kappa_f,
-            prob.a_f,
-            cfg.lambda_max,
-            cfg.imag_tolerance,
-            kappa_max=prob.kappa_max,
-            natural=prob.natural_f,
-        )
-        assert (hinted.found, hinted.certified, hinted.modes) == (
-            plain.found,
-            plain.certified,
-            plain.modes,
-        )
-        assert hinted.found
-        assert hinted.lambda_cr == pytest.approx(plain.lambda_cr, rel=RTOL_PLAIN)
+        plain = _plain(red, prob, cfg)
+        assert plain.found
+        for hint in (None, table(t_le, t_te)):  # the monitor's two guesses
+            res = red.flutter(prob, cfg, hint=hint)
+            assert (res.found, res.certified, res.modes) == (True, True, plain.modes)
+            assert res.lambda_cr == pytest.approx(plain.lambda_cr, rel=RTOL_PLAIN)
+        guess = table(t_le, t_te)
+        assert guess is not None
+        errors.append(abs(guess / plain.lambda_cr - 1.0))
         ratios.append(plain.lambda_cr / fl.two_mode_estimate(prob.kappa_f, prob.a_f))
         # And the monitor's own update reports that onset.
         rep = mon.update(FlightCondition(3.0, 5e4, t_le, t_te))
         assert rep.lambda_cr == pytest.approx(plain.lambda_cr, rel=RTOL_PLAIN)
-    # The calibration is the median of such ratios over the envelope's validation fields.
+    # Good guesses on this panel (a measured property, not a requirement of the search).
+    assert max(errors) < 0.02, errors
     assert red.onset_ratio == pytest.approx(float(np.median(ratios)), rel=0.05)
