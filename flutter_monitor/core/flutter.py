@@ -299,23 +299,21 @@ def _bounds(h: NDArray, h1: NDArray, close_rel: float = _CLOSE) -> tuple | None:
     xi = _inverse(x)
     if xi is None:
         return None
-    ok, b, nu, a_near, g, h_e, f_d = _rates(mu, x, xi, h, h1, close_rel)
+    ok, x, xi = _balance(mu, x, xi)
     if not ok:
         return None
+    b, nu, a_near, g, h_e, f_d = _rates(mu, x, xi, h, h1, close_rel)
     return mu, b, float(nu), a_near, g, float(h_e), f_d
 
 
-def _rates(
-    mu: NDArray, x: NDArray, xi: NDArray, h: NDArray, h1: NDArray, close_rel: float
-) -> tuple:
-    """Disc data of :func:`_bounds` from an eigen-decomposition ``h = x diag(mu) xi``.
+def _balance(mu: NDArray, x: NDArray, xi: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+    """Balance an eigen-decomposition ``x diag(mu) xi`` and say where it can be bounded.
 
-    Shapes ``(..., n)`` for ``mu`` and ``(..., n, n)`` for ``x``, ``xi`` and ``h`` (one
-    matrix or a stack); ``h1`` ``(n, n)``. Returns ``(ok, b_full, nu, a, g, h_e, f)``,
-    ``ok`` false where the decomposition is too ill-conditioned to bound (or not finite).
+    Shapes ``(..., n)`` and ``(..., n, n)`` (one matrix or a stack). Rows of ``xi`` and
+    columns of ``x`` get equal norms. Returns ``(ok, x, xi)``, ``ok`` false where the
+    scaled eigenvector matrix is too ill-conditioned (or not finite).
     """
     real = mu.dtype.kind != "c"
-    # Balance the eigenvector scaling (rows of X^-1 and columns of X of equal norm).
     ax2 = x * x if real else x.real**2 + x.imag**2
     axi2 = xi * xi if real else xi.real**2 + xi.imag**2
     sc = np.sqrt(np.sqrt(axi2.sum(axis=-1) / ax2.sum(axis=-2)))
@@ -323,7 +321,19 @@ def _rates(
     xi = xi / sc[..., :, None]
     axes = (-2, -1) if mu.ndim > 1 else None
     cond = np.abs(x).max(axis=axes) * np.abs(xi).max(axis=axes)
-    ok = np.isfinite(cond) & (cond <= 1e12)  # not finite where mu or x is not
+    ok = np.isfinite(cond) & (cond <= 1e12) & np.isfinite(mu).all(axis=-1)
+    return ok, x, xi
+
+
+def _rates(
+    mu: NDArray, x: NDArray, xi: NDArray, h: NDArray, h1: NDArray, close_rel: float
+) -> tuple:
+    """Disc data of :func:`_bounds` from a balanced eigen-decomposition ``h = x diag(mu) xi``.
+
+    Shapes ``(..., n)`` for ``mu`` and ``(..., n, n)`` for ``x``, ``xi`` and ``h`` (one
+    matrix or a stack, :func:`_balance`); ``h1`` ``(n, n)``. Returns ``(b_full, nu, a, g,
+    h_e, f)``.
+    """
     n = mu.shape[-1]
     mb = xi @ np.concatenate([h @ x, h1 @ x], axis=-1)
     m0, b = mb[..., :n], mb[..., n:]
@@ -344,7 +354,7 @@ def _rates(
     g = f_rows + f_rows.max(axis=-1, keepdims=True) / 3.0
     e_norm = np.abs(e).sum(axis=-1).max(axis=-1)
     h_e = np.divide(_NEUMANN, e_norm, out=np.full_like(e_norm, math.inf), where=e_norm > 0.0)
-    return ok, b, nu, a_near, g, h_e, f.diagonal(axis1=-2, axis2=-1).copy()
+    return b, nu, a_near, g, h_e, f.diagonal(axis1=-2, axis2=-1).copy()
 
 
 def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) -> _Sample | None:
@@ -362,6 +372,16 @@ def _expand(diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float) 
     return _Sample(lam, mu, b, nu, a_near, g, h_e, min(h_e, float(safe[worst])), worst, h12, h3m)
 
 
+def _expand_or_none(
+    diag: NDArray, a_hat: NDArray, lam: float, tol: float, kmax: float
+) -> _Sample | None:
+    """:func:`_expand`, with ``None`` where LAPACK fails on the sample."""
+    try:
+        return _expand(diag, a_hat, lam, tol, kmax)
+    except np.linalg.LinAlgError:
+        return None
+
+
 def _expand_batch(
     diag: NDArray, a_hat: NDArray, lams: NDArray, tol: float, kmax: float
 ) -> list[_Sample | None]:
@@ -376,11 +396,13 @@ def _expand_batch(
         mu, x = np.linalg.eig(hs)
         xi = np.linalg.inv(x)
     except np.linalg.LinAlgError:
-        return [_expand(diag, a_hat, float(lam), tol, kmax) for lam in lams]
-    ok, b, nu, a_near, g, h_e, f_d = _rates(mu, x, xi, hs, a_hat, _CLOSE)
-    bdiag = np.einsum("kii->ki", b)
-    h12, h3m = _disc_parts(mu, bdiag, nu, a_near, g, f_d, tol, kmax)
-    safe = _combine(mu, h12, h3m)
+        return [_expand_or_none(diag, a_hat, float(lam), tol, kmax) for lam in lams]
+    ok, x, xi = _balance(mu, x, xi)
+    with np.errstate(all="ignore"):  # in samples that ok rules out
+        b, nu, a_near, g, h_e, f_d = _rates(mu, x, xi, hs, a_hat, _CLOSE)
+        bdiag = np.einsum("kii->ki", b)
+        h12, h3m = _disc_parts(mu, bdiag, nu, a_near, g, f_d, tol, kmax)
+        safe = _combine(mu, h12, h3m)
     worst = safe.argmin(axis=-1)
     out: list[_Sample | None] = []
     for k in range(lams.size):
@@ -506,9 +528,13 @@ def _combine(c: NDArray, h12: NDArray, h3m: NDArray, exempt: NDArray | None = No
     if exempt is None:
         if c.dtype.kind == "c":
             iso[c.imag != 0.0] = -np.inf
-        return np.maximum(h12, iso)
-    safe = np.maximum(h12, iso if c.dtype.kind != "c" else np.where(c.imag == 0.0, iso, -np.inf))
-    safe[exempt] = iso[exempt]
+        safe = np.maximum(h12, iso)
+    else:
+        safe = np.maximum(
+            h12, iso if c.dtype.kind != "c" else np.where(c.imag == 0.0, iso, -np.inf)
+        )
+        safe[exempt] = iso[exempt]
+    safe[np.isnan(safe)] = -np.inf  # fail closed
     return safe
 
 
@@ -783,8 +809,10 @@ class _Cover:
     intervals beyond it; ``sig``: the lowest significant sample ``(sample, pair, exempt
     reach)``; ``anchor``: on ``(anchor, sig]`` only its pair can be significant (its
     eigenvalues at samples in ``track``); ``step``, ``fill_step``, ``last`` and
-    ``trend`` steer where the next sample goes. :meth:`absorb` adds a sample; the
-    certificate does not depend on the order in which samples are added.
+    ``trend`` steer where the next sample goes. :meth:`absorb` adds a sample: below the
+    significant one, once there is one (one above it is ignored), so that what is
+    certified holds whatever the order of the samples; where they go only changes how
+    many are needed.
     """
 
     def __init__(self, srch: _Search, r0: float, lam_max: float) -> None:
@@ -802,6 +830,8 @@ class _Cover:
     def absorb(self, s: _Sample) -> None:
         """Add the certificate of the sample ``s``."""
         srch, lam = self.srch, s.lam
+        if self.sig is not None and lam >= self.sig[0].lam:
+            return  # the lowest significant sample is known: nothing above it is needed
         found = _pair(s, srch.tol, srch.kmax)
         if found is not None:
             r_p = _reach(s, found) if found.size == 2 else 0.0
@@ -890,10 +920,14 @@ def coalescence_boundary(
     natural : ``(n_nat, n)`` coordinates of the basis vectors in the natural modes (for
         the mode numbers); default: the basis coordinates in ascending ``kappa``
     max_evaluations : budget of eigen-decompositions before giving up the certificate
-    hint : a guess of ``lambda_cr`` (for instance the previous one of a monitor); the
-        first samples are then expanded in one stacked call at points around it
-        (:data:`_HINT_GRID`). Only the speed depends on it: the certificate and the result
-        are those of the samples, wherever they are.
+    hint : a guess of ``lambda_cr`` (the monitor's comes from a table over its envelope,
+        :mod:`~flutter_monitor.core.onset_guess`); the first samples are then expanded in
+        one stacked call at points around it (:data:`_HINT_GRID`). Only the speed depends
+        on it: the certificate and the result are those of the samples, wherever they are
+        (to the root's tolerance). The stacked samples add to ``evaluations`` (a good guess
+        costs a few more eigenproblems in all, and less time). Ignored unless positive and
+        finite, with a finite positive ``lambda_max`` and a budget of at least four times
+        the grid.
     """
     kappa = np.asarray(kappa, dtype=float)
     a_hat = np.asarray(a_hat, dtype=float)
@@ -908,9 +942,11 @@ def coalescence_boundary(
         return FlutterResult(False, math.nan, math.nan, None, lam_max, srch.evaluations, certified)
 
     first: list[_Sample | None] = []
-    if hint is not None and math.isfinite(hint) and 0.0 < hint:
-        grid = np.minimum(float(hint) * _HINT_GRID, lam_max)
-        first = srch.sample_batch(np.unique(grid))
+    guess = math.nan if hint is None else float(hint)
+    usable = 0.0 < guess < math.inf and 0.0 < lam_max < math.inf
+    if usable and srch.limit >= 4 * _HINT_GRID.size:
+        grid = np.unique(np.minimum(guess * _HINT_GRID[_HINT_GRID > 0.0], lam_max))
+        first = srch.sample_batch(np.concatenate([[0.0], grid]))
         s0 = first.pop(0)
     else:
         s0 = srch.sample(0.0)

@@ -49,6 +49,10 @@ class OnsetGuess:
     shares: NDArray
     values: NDArray
 
+    def __post_init__(self) -> None:
+        for a in (self.means, self.shares, self.values):
+            a.setflags(write=False)
+
     def __call__(self, t_leading_c: float, t_trailing_c: float) -> float | None:
         """Guess ``lambda_cr`` for the linear field with these edge temperatures [°C].
 
@@ -67,12 +71,9 @@ class OnsetGuess:
         v = (share - self.shares[j]) / (self.shares[j + 1] - self.shares[j])
         u, v = min(1.0, max(0.0, u)), min(1.0, max(0.0, v))
         cell = self.values[i : i + 2, j : j + 2]
-        guess = float(
-            (1 - u) * (1 - v) * cell[0, 0]
-            + u * (1 - v) * cell[1, 0]
-            + (1 - u) * v * cell[0, 1]
-            + u * v * cell[1, 1]
-        )
+        weights = np.array([[(1 - u) * (1 - v), (1 - u) * v], [u * (1 - v), u * v]])
+        used = weights > 0.0  # a node of weight zero (e.g. one without onset) plays no part
+        guess = float(np.sum(weights[used] * cell[used]))
         return guess if math.isfinite(guess) and guess > 0.0 else None
 
 

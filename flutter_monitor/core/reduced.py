@@ -89,6 +89,7 @@ __all__ = [
     "ReducedModel",
     "build_certified_model",
     "build_reduced_model",
+    "calibrate",
 ]
 
 log = logging.getLogger(__name__)
@@ -654,7 +655,8 @@ def calibrate(
     :attr:`~ReducedModel.onset_ratio`: the median over the table's nodes of ``lambda_cr``
     over the two-mode estimate of the flutter basis, which depends on the panel but
     changes little while the coalescing pair stays the same (the guess for fields that the
-    table does not cover).
+    table does not cover). ``extra(field, basis)`` is the extra reduced stiffness the
+    caller adds online, as for :func:`build_certified_model`.
     """
     extra_r = _online_extra(model, red, extra)
     cfg = model.config.flutter

@@ -72,6 +72,9 @@ def test_nodes_without_onset_give_no_guess_in_their_cells():
     assert table(50.0, 50.0) == pytest.approx(100.0)
     assert table(230.0, 230.0) is None  # the cell 200-250 °C has nan nodes
     assert table(500.0, 500.0) is None  # outside the envelope
+    assert table(200.0, 200.0) == pytest.approx(100.0)  # on a node: its neighbours weigh 0
+    with pytest.raises(ValueError, match="read-only"):
+        table.values[0, 0] = 1.0  # the table is immutable, as its dataclass
 
 
 def test_too_small_table_is_refused():

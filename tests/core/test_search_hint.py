@@ -87,12 +87,46 @@ def test_hinted_search_matches_oracle_and_plain_search(seed):
         assert res.lambda_cr == pytest.approx(plain.lambda_cr, rel=RTOL_PLAIN, abs=1e-12), where
 
 
-@pytest.mark.parametrize("hint", [math.nan, math.inf, -1.0, 0.0], ids=str)
-def test_unusable_hint_is_ignored(hint):
-    kappa, a_hat, lambda_max, kappa_max = random_modal_problem(3)
-    plain = coalescence_boundary(kappa, a_hat, lambda_max, TOL, kappa_max=kappa_max)
-    res = coalescence_boundary(kappa, a_hat, lambda_max, TOL, kappa_max=kappa_max, hint=hint)
+@pytest.mark.parametrize(
+    "hint, lambda_max, budget",
+    [
+        (math.nan, None, 2000),
+        (math.inf, None, 2000),
+        (-1.0, None, 2000),
+        (0.0, None, 2000),
+        (1.0, -5.0, 2000),  # no range to search: a hint must not invent one
+        (1.0, 0.0, 2000),
+        (1.0, None, 20),  # a budget too small for the stacked grid
+    ],
+    ids=[
+        "nan",
+        "inf",
+        "negative",
+        "zero",
+        "lambda_max<0",
+        "lambda_max=0",
+        "budget",
+    ],
+)
+def test_unusable_hint_is_ignored(hint, lambda_max, budget):
+    kappa, a_hat, lam_max, kappa_max = random_modal_problem(3)
+    lam_max = lam_max if lambda_max is None else lambda_max
+    args = (kappa, a_hat, lam_max, TOL)
+    plain = coalescence_boundary(*args, kappa_max=kappa_max, max_evaluations=budget)
+    res = coalescence_boundary(*args, kappa_max=kappa_max, max_evaluations=budget, hint=hint)
     assert res == plain
+    if lam_max <= 0.0:
+        assert not res.found
+
+
+def test_a_disc_reach_that_is_not_a_number_is_unsafe():
+    c = np.array([1.0, 2.0, 3.0])
+    h12 = np.array([0.5, math.nan, 0.5])
+    h3m = np.full((3, 3), 0.1)
+    np.fill_diagonal(h3m, math.inf)
+    safe = fl._combine(c, h12, h3m)
+    assert safe[1] == -math.inf and safe[0] == 0.5
+    assert fl._combine(c, h12, h3m, exempt=np.array([0, 2]))[1] == -math.inf
 
 
 @functools.cache
