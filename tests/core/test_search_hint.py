@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import functools
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -135,14 +136,8 @@ def _monitor(path: str) -> FlutterMonitor:
 
 
 def _plain(red, prob, cfg):
-    return coalescence_boundary(
-        prob.kappa_f,
-        prob.a_f,
-        cfg.lambda_max,
-        cfg.imag_tolerance,
-        kappa_max=prob.kappa_max,
-        natural=prob.natural_f,
-    )
+    """The online search without any guess (the model before its calibration)."""
+    return replace(red, onset_ratio=math.nan, onset_guess=None).flutter(prob, cfg)
 
 
 def test_monitor_guesses_are_calibrated_and_do_not_change_the_onset():
