@@ -895,6 +895,13 @@ _HINT_GRID = np.array(
 )
 
 
+#: Largest modal problem whose first samples are stacked around a hint. Stacking saves
+#: NumPy's per-call overhead, which dominates on small matrices (on recorded online
+#: problems: 0.35-0.8 times the time at 12 to 16 modes); at 34 modes it saves nothing,
+#: and at 54 the grid's extra samples cost 1.28 times the time.
+_HINT_MAX_SIZE = 24
+
+
 def coalescence_boundary(
     kappa: NDArray,
     a_hat: NDArray,
@@ -926,8 +933,8 @@ def coalescence_boundary(
         on it: the certificate and the result are those of the samples, wherever they are
         (to the root's tolerance). The stacked samples add to ``evaluations`` (a good guess
         costs a few more eigenproblems in all, and less time). Ignored unless positive and
-        finite, with a finite positive ``lambda_max`` and a budget of at least four times
-        the grid.
+        finite, with a finite positive ``lambda_max``, a budget of at least four times
+        the grid and at most :data:`_HINT_MAX_SIZE` modes.
     """
     kappa = np.asarray(kappa, dtype=float)
     a_hat = np.asarray(a_hat, dtype=float)
@@ -944,7 +951,7 @@ def coalescence_boundary(
     first: list[_Sample | None] = []
     guess = math.nan if hint is None else float(hint)
     usable = 0.0 < guess < math.inf and 0.0 < lam_max < math.inf
-    if usable and srch.limit >= 4 * _HINT_GRID.size:
+    if usable and srch.limit >= 4 * _HINT_GRID.size and kappa.size <= _HINT_MAX_SIZE:
         grid = np.unique(np.minimum(guess * _HINT_GRID[_HINT_GRID > 0.0], lam_max))
         first = srch.sample_batch(np.concatenate([[0.0], grid]))
         s0 = first.pop(0)

@@ -120,6 +120,19 @@ def test_unusable_hint_is_ignored(hint, lambda_max, budget):
         assert not res.found
 
 
+def test_hint_is_ignored_on_large_problems():
+    """Stacking only pays on small matrices (``flutter._HINT_MAX_SIZE``)."""
+    n = fl._HINT_MAX_SIZE + 6
+    kappa = (np.arange(1, n + 1) * np.pi) ** 2
+    a_hat = np.zeros((n, n))
+    i = np.arange(n - 1)
+    a_hat[i, i + 1], a_hat[i + 1, i] = 1.0, -1.0  # piston theory's skew coupling
+    plain = coalescence_boundary(kappa, a_hat, 5000.0, TOL)
+    assert plain.found
+    res = coalescence_boundary(kappa, a_hat, 5000.0, TOL, hint=plain.lambda_cr)
+    assert res == plain
+
+
 def test_a_disc_reach_that_is_not_a_number_is_unsafe():
     c = np.array([1.0, 2.0, 3.0])
     h12 = np.array([0.5, math.nan, 0.5])
