@@ -53,7 +53,9 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
-from scipy.linalg.lapack import dsyevd as _dsyevd
+from scipy.linalg.lapack import dpotrf as _dpotrf
+from scipy.linalg.lapack import dpotrs as _dpotrs
+from scipy.linalg.lapack import dsyevr as _dsyevr
 from scipy.linalg.lapack import dsygvd as _dsygvd
 
 from .analysis import (
@@ -183,7 +185,8 @@ class Certificate:
 class OnlineProblem:
     """The reduced modal problems at one temperature field.
 
-    ``kappa`` ``(r,)`` natural kappa; ``modes`` ``(r, r)`` natural modes; flutter basis:
+    ``kappa`` ``(p,)`` lowest natural kappa; ``modes`` ``(r, p)`` lowest natural modes
+    (``p = max(m, 6)``); flutter basis:
     Ritz kappa ``kappa_f`` ``(2m,)``, vectors ``phi_f`` ``(r, 2m)``, natural coordinates
     ``natural_f`` ``(m, 2m)``, piston-theory matrix ``a_f`` ``(2m, 2m)`` in lambda units
     and trust window ``kappa_max``; frequency basis (``p = max(m, 6)``): stiffness
@@ -282,47 +285,58 @@ class ReducedModel:
     def online_problem(
         self, zone_q: NDArray, extra: NDArray | None = None, stiffness: NDArray | None = None
     ) -> OnlineProblem:
-        """Online step: reduced natural modes, flutter basis and frequency basis.
+        """Online step: lowest reduced natural modes, flutter basis and frequency basis.
 
-        Both bases are the lowest modes ``Phi_m`` of the reduced stiffness (plus
+        Both bases are the lowest modes ``Phi_m`` of the reduced stiffness ``K`` (plus
         ``extra``, e.g. geometric stiffness, in kappa units) enriched with ``K^-1 A
-        Phi_m``, by one generalised symmetric eigensolve each, in the modal coordinates
-        of the reduced stiffness (``K = diag(kappa)``, reduced mass the identity).
+        Phi_m`` (:func:`_ritz_enriched`); reduced mass the identity. Only the lowest ``p =
+        max(m, 6)`` natural modes are computed (``dsyevr``), and ``K^-1`` is applied by a
+        Cholesky solve: the result equals the definition through the full
+        eigendecomposition (``K = Phi diag(kappa) Phi^T``) to round-off.
 
         ``stiffness`` is ``self.stiffness(zone_q)`` if the caller has it already.
 
         Raises :class:`~flutter_monitor.core.analysis.SingularPanelError` if the reduced
-        stiffness is not positive definite.
+        stiffness is not positive definite: its Cholesky factorisation fails, or the lowest
+        kappa is at most 1e-8 times the trace (the trace bounds the largest from above).
         """
         kr = self.stiffness(zone_q) if stiffness is None else stiffness
         if extra is not None:
             kr = kr + extra
-        kappa, modes, info = _dsyevd(kr, compute_v=1, lower=1)
-        if info != 0:
-            raise np.linalg.LinAlgError(f"dsyevd failed (info={info})")
-        if kappa[0] <= 1e-8 * abs(kappa[-1]):
+        m = self.flutter_modes
+        p = max(m, N_CERTIFIED_FREQUENCIES)
+        chol, info = _dpotrf(kr, lower=1, clean=1)
+        if info > 0:
+            raise SingularPanelError(
+                f"reduced stiffness not positive definite (Cholesky fails at row {info})"
+            )
+        if info < 0:
+            raise np.linalg.LinAlgError(f"dpotrf failed (info={info})")
+        kappa, modes, found, _, info = _dsyevr(kr, compute_v=1, range="I", il=1, iu=p, lower=1)
+        if info != 0 or found != p:
+            raise np.linalg.LinAlgError(f"dsyevr failed (info={info}, {found} of {p} modes)")
+        kappa = kappa[:p]
+        if kappa[0] <= 1e-8 * abs(float(np.trace(kr))):
             raise SingularPanelError(
                 f"reduced stiffness not positive definite (lowest kappa {kappa[0]:.3g})"
             )
-        m = self.flutter_modes
-        p = max(m, N_CERTIFIED_FREQUENCIES)
         a_hat = self.a_hat
-        krylov = (modes.T @ (a_hat @ modes[:, :p])) / kappa[:, None]
-        kappa_f, wf = _ritz_enriched(kappa, krylov[:, :m], m)
-        phi_f = modes @ wf
+        krylov, info = _dpotrs(chol, a_hat @ modes, lower=1)  # K^-1 A Phi_p, (r, p)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"dpotrs failed (info={info})")
+        kappa_f, phi_f, natural_f = _ritz_enriched(kappa, modes, kr, krylov[:, :m], m)
         a_f = phi_f.T @ (a_hat @ phi_f)
         if p == m:  # the frequency basis is the flutter basis (m >= 6 modes)
             kappa_w, phi_w, a_w = kappa_f, phi_f, a_f
         else:
-            kappa_w, ww = _ritz_enriched(kappa, krylov, p)
-            phi_w = modes @ ww
+            kappa_w, phi_w, _ = _ritz_enriched(kappa, modes, kr, krylov, p)
             a_w = phi_w.T @ (a_hat @ phi_w)
         return OnlineProblem(
             kappa,
             modes,
             kappa_f,
             phi_f,
-            wf[:m],
+            natural_f,
             float(kappa[m - 1]),
             a_f,
             np.diag(kappa_w),
@@ -352,30 +366,37 @@ class ReducedModel:
         )
 
 
-def _ritz_enriched(kappa: NDArray, krylov: NDArray, m: int) -> tuple[NDArray, NDArray]:
-    """Rayleigh-Ritz on ``[e_1..e_m, krylov]`` in modal coordinates (``K = diag(kappa)``).
+def _ritz_enriched(
+    kappa: NDArray, modes: NDArray, stiffness: NDArray, krylov: NDArray, m: int
+) -> tuple[NDArray, NDArray, NDArray]:
+    """Rayleigh-Ritz on ``[Phi_m, krylov]`` for ``stiffness`` ``K`` (reduced mass the identity).
 
-    ``krylov`` is ``(r, m)``. Returns Ritz values ``(2m,)`` (ascending) and vectors
-    ``(r, 2m)`` that are orthonormal and K-diagonal. Only the part of ``krylov`` orthogonal
-    to ``e_1..e_m`` enters, so both the Gram and the stiffness matrix of the basis are
-    block diagonal: ``e_1..e_m`` keep ``kappa_1..kappa_m`` and the Krylov block is one
-    ``m x m`` generalised symmetric eigensolve.
+    ``kappa`` ``(>= m,)`` and ``modes`` ``(r, >= m)`` are the lowest eigenpairs of ``K``;
+    ``krylov`` is ``(r, m)``. Returns Ritz values ``(2m,)`` (ascending), vectors ``(r,
+    2m)`` that are orthonormal and K-diagonal, and their coordinates ``(m, 2m)`` in
+    ``Phi_m`` (a permuted identity block and zeros). Only the part of ``krylov``
+    orthogonal to ``Phi_m`` enters (projected out twice), so both the Gram and the
+    stiffness matrix of the basis are block diagonal: ``Phi_m`` keeps
+    ``kappa_1..kappa_m`` and the Krylov block is one ``m x m`` generalised symmetric
+    eigensolve.
     """
-    r = krylov.shape[0]
-    x = krylov[m:]  # part orthogonal to e_1..e_m, (r - m, m)
-    k = (x.T * kappa[m:]) @ x
+    pm = modes[:, :m]
+    x = krylov - pm @ (pm.T @ krylov)
+    x -= pm @ (pm.T @ x)
+    k = x.T @ (stiffness @ x)
+    k = 0.5 * (k + k.T)
     g = x.T @ x
     vals, psi, info = _dsygvd(k, g, overwrite_a=1, overwrite_b=1)
     if info != 0:
         raise np.linalg.LinAlgError(f"dsygvd failed (info={info})")
     out = np.concatenate([kappa[:m], vals])
-    w = np.zeros((r, 2 * m))
-    w.ravel()[: m * (2 * m + 1) : 2 * m + 1] = 1.0  # e_1..e_m
-    w[m:, m:] = x @ psi
+    w = np.hstack([pm, x @ psi])
+    coords = np.zeros((m, 2 * m))
+    coords[:, :m] = np.eye(m)
     if vals[0] >= kappa[m - 1]:  # the usual case: already ascending
-        return out, w
+        return out, w, coords
     order = np.argsort(out, kind="stable")
-    return out[order], w[:, order]
+    return out[order], w[:, order], coords[:, order]
 
 
 def snapshots(

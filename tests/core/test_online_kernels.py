@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from flutter_monitor.core.analysis import NU_FLOOR
+from flutter_monitor.core.analysis import NU_FLOOR, SingularPanelError
 from flutter_monitor.core.config import ThermalConfig
 from flutter_monitor.core.laminate import reduced_stiffness
 from flutter_monitor.core.membrane import ThermalStrainTable, buckling_factor
@@ -43,14 +43,17 @@ def test_station_stiffness_equals_the_zone_stiffness(nx, r):
     np.testing.assert_allclose(k, ref, rtol=0, atol=1e-13 * np.abs(ref).max())
 
 
-def _ritz_reference(kappa, krylov, m):
-    """The full 2m x 2m Rayleigh-Ritz on [e_1..e_m, krylov without its first m rows]."""
-    r = krylov.shape[0]
-    w = np.zeros((r, 2 * m))
-    w[:m, :m] = np.eye(m)
-    w[m:, m:] = krylov[m:]
-    vals, psi = sla.eigh((w.T * kappa) @ w, w.T @ w)
+def _ritz_reference(k, modes, krylov, m):
+    """The full 2m x 2m Rayleigh-Ritz on [Phi_m, krylov] (dense generalised eigh)."""
+    w = np.hstack([modes[:, :m], krylov])
+    vals, psi = sla.eigh(w.T @ k @ w, w.T @ w)
     return vals, w @ psi
+
+
+def _spd(rng: np.random.Generator, r: int, kappa: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A symmetric matrix with eigenvalues ``kappa`` and its eigenvectors (random basis)."""
+    q, _ = np.linalg.qr(rng.standard_normal((r, r)))
+    return (q * kappa) @ q.T, q
 
 
 @pytest.mark.parametrize("case", ["ascending", "interleaved"])
@@ -60,15 +63,71 @@ def test_block_ritz_equals_the_full_rayleigh_ritz(case):
     kappa = np.sort(rng.uniform(1.0, 1e4, r))
     if case == "interleaved":  # Krylov Ritz values below the kept kappa: reordered
         kappa[:m] = np.array([5e4, 6e4, 7e4, 8e4])
-    krylov = rng.standard_normal((r, m)) / kappa[:, None]
-    vals, w = _ritz_enriched(kappa, krylov, m)
-    ref_vals, ref_w = _ritz_reference(kappa, krylov, m)
+    k, q = _spd(rng, r, kappa)
+    modes, kept = q[:, :m], kappa[:m]  # the kept modes (interleaved: not the lowest)
+    krylov = np.linalg.solve(k, rng.standard_normal((r, m)))
+    vals, w, coords = _ritz_enriched(kept, modes, k, krylov, m)
+    ref_vals, ref_w = _ritz_reference(k, modes, krylov, m)
     np.testing.assert_allclose(vals, ref_vals, rtol=1e-12)
     assert np.all(np.diff(vals) >= 0)
     # Orthonormal and K-diagonal, and the same vectors up to sign (distinct values).
     np.testing.assert_allclose(w.T @ w, np.eye(2 * m), atol=1e-12)
-    np.testing.assert_allclose((w.T * kappa) @ w, np.diag(vals), atol=1e-10 * vals.max())
+    np.testing.assert_allclose(w.T @ k @ w, np.diag(vals), atol=1e-10 * vals.max())
     np.testing.assert_allclose(np.abs(w.T @ ref_w), np.eye(2 * m), atol=1e-9)
+    # The coordinates in Phi_m: exactly those of w (a permuted identity block, zeros).
+    np.testing.assert_allclose(modes[:, :m].T @ w, coords, atol=1e-12)
+    assert set(np.unique(coords)) == {0.0, 1.0} and coords.sum() == m
+
+
+def _online_reference(red: ReducedModel, k: np.ndarray):
+    """The online problem's definition through the full eigendecomposition (modal
+    coordinates, K = diag(kappa)): flutter Ritz values and a_f up to the vectors' signs."""
+    kappa, modes = sla.eigh(k)
+    m = red.flutter_modes
+    krylov = (modes.T @ (red.a_hat @ modes[:, :m])) / kappa[:, None]
+    w = np.zeros((k.shape[0], 2 * m))
+    w[:m, :m] = np.eye(m)
+    w[m:, m:] = krylov[m:]
+    vals, psi = sla.eigh((w.T * kappa) @ w, w.T @ w)
+    phi = modes @ (w @ psi)
+    return kappa, vals, phi.T @ red.a_hat @ phi
+
+
+@pytest.mark.parametrize(
+    ("r", "m"), [(31, 4), (72, 6), (12, 3)], ids=["r31-m4", "r72-m6", "r12-m3"]
+)
+def test_online_problem_equals_the_full_eigendecomposition(r, m):
+    """Lowest modes by dsyevr and K^-1 by Cholesky: the flutter and frequency bases of the
+    definition with every mode (the values to 1e-11, a_f to 1e-9 of its norm)."""
+    rng = np.random.default_rng(r)
+    red = replace(_random_reduced(rng, 10, r), flutter_modes=m)
+    red = replace(red, a_hat=rng.standard_normal((r, r)) * 50.0)
+    kappa_true = np.sort(rng.uniform(10.0, 1e5, r))
+    k, _ = _spd(rng, r, kappa_true)
+    prob = red.online_problem(np.zeros((4, 10, 2)), stiffness=k)
+    kappa, vals, a_f = _online_reference(red, k)
+    p = max(m, 6)
+    assert prob.kappa.shape == (p,) and prob.modes.shape == (r, p)
+    np.testing.assert_allclose(prob.kappa, kappa[:p], rtol=1e-11)
+    np.testing.assert_allclose(prob.kappa_f, vals, rtol=1e-11)
+    assert prob.kappa_max == pytest.approx(kappa[m - 1], rel=1e-12)
+    # a_f up to the signs of the basis vectors (distinct Ritz values)
+    np.testing.assert_allclose(np.abs(prob.a_f), np.abs(a_f), atol=1e-9 * np.abs(a_f).max())
+    np.testing.assert_allclose(
+        prob.phi_f.T @ k @ prob.phi_f, np.diag(prob.kappa_f), atol=1e-9 * vals.max()
+    )
+    np.testing.assert_allclose(prob.natural_f, prob.modes[:, :m].T @ prob.phi_f, atol=1e-12)
+
+
+def test_online_problem_refuses_a_singular_stiffness():
+    rng = np.random.default_rng(9)
+    red = _random_reduced(rng, 10, 12)
+    k, _ = _spd(rng, 12, np.concatenate([[-1.0], np.linspace(1.0, 100.0, 11)]))
+    with pytest.raises(SingularPanelError, match="not positive definite"):
+        red.online_problem(np.zeros((4, 10, 2)), stiffness=k)
+    k, _ = _spd(rng, 12, np.concatenate([[1e-9], np.linspace(1.0, 100.0, 11)]))
+    with pytest.raises(SingularPanelError, match="lowest kappa"):
+        red.online_problem(np.zeros((4, 10, 2)), stiffness=k)
 
 
 @pytest.mark.parametrize("frame", ["none", "warm"])
