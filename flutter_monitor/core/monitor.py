@@ -628,8 +628,8 @@ def _is_linear(t_edges: NDArray) -> bool:
 
 
 def _station_zones(q_stations: NDArray) -> NDArray:
-    """``(4, nx + 1)`` station values to ``(4, nx, 2)`` left/right column-edge values."""
-    return np.stack([q_stations[:, :-1], q_stations[:, 1:]], axis=-1)
+    """``(..., nx + 1)`` station values to ``(..., nx, 2)`` left/right column-edge values."""
+    return np.stack([q_stations[..., :-1], q_stations[..., 1:]], axis=-1)
 
 
 def _with_time(r: MonitorReport, dt: float) -> MonitorReport:

@@ -53,6 +53,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -154,22 +155,57 @@ def _projected(model: PanelModel, basis: NDArray, layup: NDArray) -> NDArray:
 class RobustPieces:
     """Offline pieces of the sensitivities, in kappa units per Pa, zone order of ``k_zone``.
 
-    ``k_b``, ``k_d``: ``(Z, r*r)`` projected coupling (``B``) and bending (``D``) parts of
-    the nominal stiffness (``k_b`` is ``None`` for a laminate without coupling);
-    ``k_theta``: ``(n_plies, Z, r*r)`` projected ``dG/dtheta_k`` [per degree]; ``k_sens``:
-    the nominal pieces, ``k_d`` and ``k_b`` stacked, contracted with ``y (x) x`` in one
-    product online.
+    Every piece is symmetric and kept as its upper triangle, ``U = r (r + 1) / 2`` entries
+    per row (:meth:`matrix` restores the ``(r, r)`` matrix). ``k_b``, ``k_d``: ``(Z, U)``
+    projected coupling (``B``) and bending (``D``) parts of the nominal stiffness
+    (``k_b`` is ``None`` for a laminate without coupling); ``k_theta``: ``(n_plies, Z,
+    U)`` projected ``dG/dtheta_k`` [per degree]; ``k_sens``: the nominal pieces, ``k_d``
+    and ``k_b`` stacked, contracted with ``y (x) x`` in one product online; ``k_design``:
+    the same stack in double precision, which builds the design point's stiffness in one
+    product.
 
-    ``k_theta`` and ``k_sens`` are stored in single precision: the two products with them
-    are the bound's largest online cost and bound by memory traffic, and their rounding
-    (about 1e-7 relative) is far below the 1e-3 to which the sensitivities are certified.
-    ``k_b`` and ``k_d``, which build the design point's stiffness, stay in double.
+    ``k_theta`` and ``k_sens`` are stored in single precision: the products with them are
+    bound by memory traffic, and their rounding (about 1e-7 relative) is far below the
+    1e-3 to which the sensitivities are certified. ``k_b``, ``k_d`` and ``k_design`` stay
+    in double.
     """
 
     k_b: NDArray | None
     k_d: NDArray
     k_theta: NDArray
     k_sens: NDArray
+    k_design: NDArray
+    size: int
+
+    @cached_property
+    def _triangle(self) -> tuple[NDArray, NDArray]:
+        """Flat indices ``(U,)`` of the upper triangle and the map ``(r * r,)`` back."""
+        r = self.size
+        iu, ju = np.triu_indices(r)
+        full = np.empty((r, r), dtype=np.intp)
+        full[iu, ju] = np.arange(iu.size)
+        full[ju, iu] = np.arange(iu.size)
+        return iu * r + ju, full.ravel()
+
+    def matrix(self, upper: NDArray) -> NDArray:
+        """Restore the symmetric ``(r, r)`` matrix of an upper triangle ``(U,)``."""
+        return upper.take(self._triangle[1]).reshape(self.size, self.size)
+
+    def bilinear(self, y: NDArray, x: NDArray) -> NDArray:
+        """Weights ``(U,)`` with which ``pieces @ weights = y^T K_piece x`` (``(r,)`` each).
+
+        ``y_i x_j + y_j x_i`` above the diagonal, ``y_i x_i`` on it.
+        """
+        o = np.outer(y, x)
+        o += o.T
+        o.ravel()[:: self.size + 1] *= 0.5
+        return o.ravel().take(self._triangle[0])
+
+
+def _upper(pieces: NDArray, r: int) -> NDArray:
+    """Rows of symmetric ``(r, r)`` matrices ``(..., r * r)`` to their upper triangles."""
+    iu, ju = np.triu_indices(r)
+    return np.ascontiguousarray(pieces[..., iu * r + ju])
 
 
 def build_pieces(model: PanelModel, reduced: ReducedModel) -> RobustPieces:
@@ -182,18 +218,14 @@ def build_pieces(model: PanelModel, reduced: ReducedModel) -> RobustPieces:
     gb[:, 3:, :3] = g[:, 3:, :3]
     gd[:, 3:, 3:] = g[:, 3:, 3:]
     v = reduced.basis
-    k_b = _projected(model, v, gb)
-    k_d = _projected(model, v, gd)
+    r = reduced.size
+    k_d = _upper(_projected(model, v, gd), r)
     dg = layup_angle_derivatives(plate.layup_deg, plate.thickness_m)
-    k_theta = np.stack([_projected(model, v, d) for d in dg]).astype(np.float32)
-    if not np.any(gb):
-        return RobustPieces(None, k_d, k_theta, _single(reduced.k_zone, k_d))
-    return RobustPieces(k_b, k_d, k_theta, _single(reduced.k_zone, k_d, k_b))
-
-
-def _single(*pieces: NDArray) -> NDArray:
-    """Stack the pieces in single precision (see :class:`RobustPieces`)."""
-    return np.vstack(pieces).astype(np.float32)
+    k_theta = np.stack([_upper(_projected(model, v, d), r) for d in dg]).astype(np.float32)
+    k_nom = _upper(reduced.k_zone, r)
+    k_b = _upper(_projected(model, v, gb), r) if np.any(gb) else None
+    stack = np.vstack([k_nom, k_d] + ([] if k_b is None else [k_b]))
+    return RobustPieces(k_b, k_d, k_theta, stack.astype(np.float32), stack, r)
 
 
 def _scaled(props: PlyProperties, f: NDArray) -> PlyProperties:
@@ -345,16 +377,16 @@ def robust_bound(
     if not abs(den) > _DENOMINATOR_MIN * np.linalg.norm(a_f, 2):
         return unavailable(f"the exceptional point is ill-conditioned (y^T A x = {den:.3g})")
     xr, yr = prob.phi_f @ x, prob.phi_f @ y
-    outer = np.outer(yr, xr).ravel()
+    weights = pieces.bilinear(yr, xr)
     # Bilinear forms y_r^T K_piece x_r, zone by zone (single-precision product).
-    w = (pieces.k_sens @ outer.astype(np.float32)).astype(float)
+    w = (pieces.k_sens @ weights.astype(np.float32)).astype(float)
     nz = reduced.k_zone.shape[0]
     w_nom, w_d = w[:nz], w[nz : 2 * nz]
     w_b = w[2 * nz :] if pieces.k_b is not None else 0.0
     zq = to_zones(reduced_stiffness(props))
     cq = _coef(zq)
-    dq = np.stack([_coef(to_zones(d)) for d in material_derivatives(props)])
-    # dK/dtheta_k at the nominal zone stiffness, (n_plies, r*r): the angle sensitivities and
+    dq = _coef(to_zones(material_derivatives(props)))  # (4, Z)
+    # dK/dtheta_k at the nominal zone stiffness, (n_plies, U): the angle sensitivities and
     # the first-order angle term of the design point.
     k_th = (
         (cq.astype(np.float32) @ pieces.k_theta).astype(float)
@@ -365,7 +397,7 @@ def robust_bound(
         [
             dq @ w_nom,
             [cq @ (w_nom + w_b + 2.0 * w_d), 0.0],
-            k_th @ outer if k_th is not None else np.zeros(n_plies),
+            k_th @ weights if k_th is not None else np.zeros(n_plies),
         ]
     )
     sens = 0.0 - num / den / lam  # d ln lambda_cr / dp = d ln q_cr / dp (no -0.0)
@@ -387,14 +419,13 @@ def robust_bound(
     try:
         zq_p = to_zones(reduced_stiffness(_scaled(props, f)))
         c_p = _coef(zq_p)
-        # K(Q*, s t) = s K(Q*) + (s^2 - s) K_B(Q*) + (s^3 - s) K_D(Q*), plus the angles.
-        extra = (st**3 - st) * (c_p @ pieces.k_d)
-        if pieces.k_b is not None:
-            extra = extra + (st * st - st) * (c_p @ pieces.k_b)
+        # K(Q*, s t) = s K(Q*) + (s^3 - s) K_D(Q*) + (s^2 - s) K_B(Q*), plus the angles:
+        # one product with the stacked pieces.
+        scales = [st, st**3 - st] + ([st * st - st] if pieces.k_b is not None else [])
+        k_p = np.concatenate([c * c_p for c in scales]) @ pieces.k_design
         if k_th is not None:
-            extra = extra + dp[6:] @ k_th
-        r = reduced.size
-        prob_p = reduced.online_problem(st * zq_p, extra.reshape(r, r))
+            k_p = k_p + dp[6:] @ k_th
+        prob_p = reduced.online_problem(st * zq_p, stiffness=pieces.matrix(k_p))
         # Only an onset below the first-order bound can lower it: search up to there.
         lam_lin = float(model.lambda_from_q(q_lin, beta))
         lam_top = min(lam_lin, fcfg.lambda_max)

@@ -32,6 +32,7 @@ from flutter_monitor.core.monitor import FlightCondition, FlutterMonitor, Status
 from flutter_monitor.core.montecarlo import full_q_cr, monte_carlo, perturbed_config
 from flutter_monitor.core.reduced import CertificationError
 from flutter_monitor.core.report_values import report_values
+from flutter_monitor.core.robust import RobustPieces, _upper
 from flutter_monitor.core.thermal import LinearField
 from flutter_monitor.validation.robust_report import SCATTER  # the documented case's scatter
 
@@ -254,11 +255,16 @@ def test_thickness_and_angle_pieces_are_exact() -> None:
     s = 1.07
     thick = perturbed_config(cfg, np.r_[0, 0, 0, 0, s - 1, 0, 0, 0, 0, 0])
     k_ref = projected(thick)
-    k_nom = coef @ red.k_zone
-    k_pc = s * k_nom + (s * s - s) * (coef @ pieces.k_b) + (s**3 - s) * (coef @ pieces.k_d)
-    r = red.size
-    assert np.max(np.abs(k_pc.reshape(r, r) - k_ref)) < 1e-10 * np.max(np.abs(k_ref))
-    assert np.max(np.abs(coef @ pieces.k_b)) > 1e-3 * np.max(np.abs(k_nom))  # B present
+    k_nom = (coef @ red.k_zone).reshape(red.size, red.size)
+    k_b, k_d = pieces.matrix(coef @ pieces.k_b), pieces.matrix(coef @ pieces.k_d)
+    k_pc = s * k_nom + (s * s - s) * k_b + (s**3 - s) * k_d
+    assert np.max(np.abs(k_pc - k_ref)) < 1e-10 * np.max(np.abs(k_ref))
+    assert np.max(np.abs(k_b)) > 1e-3 * np.max(np.abs(k_nom))  # B present
+    # The stacked design pieces are the same, in one product.
+    k_one = pieces.matrix(
+        np.concatenate([s * coef, (s**3 - s) * coef, (s * s - s) * coef]) @ pieces.k_design
+    )
+    assert np.max(np.abs(k_one - k_ref)) < 1e-10 * np.max(np.abs(k_ref))
     h = 0.05
     for k in range(4):
         dp = np.zeros(10)
@@ -266,7 +272,7 @@ def test_thickness_and_angle_pieces_are_exact() -> None:
         dk = (projected(perturbed_config(cfg, dp)) - projected(perturbed_config(cfg, -dp))) / (
             2 * h
         )
-        piece = (coef @ pieces.k_theta[k]).reshape(r, r)
+        piece = pieces.matrix((coef @ pieces.k_theta[k]).astype(float))
         assert np.max(np.abs(piece - dk)) < 1e-6 * np.max(np.abs(dk)), k
 
 
@@ -434,3 +440,20 @@ def test_bound_refused_when_the_engine_cannot_vouch_for_it() -> None:
         rb = bound(result)
         assert not rb.available and why in rb.reason
         assert math.isnan(rb.q_lower_pa)
+
+
+def test_pieces_keep_the_upper_triangle_exactly() -> None:
+    """The triangle storage of the pieces: the matrices back exactly, and the bilinear
+    weights give ``y^T K x`` of the full symmetric matrices."""
+    rng = np.random.default_rng(4)
+    r = 7
+    k = rng.standard_normal((3, r, r))
+    k = k + np.swapaxes(k, 1, 2)
+    up = _upper(k.reshape(3, -1), r)
+    assert up.shape == (3, r * (r + 1) // 2)
+    pieces = RobustPieces(None, up, up[None], up.astype(np.float32), up, r)
+    for i in range(3):
+        assert np.array_equal(pieces.matrix(up[i]), k[i])
+    y, x = rng.standard_normal(r), rng.standard_normal(r)
+    ref = np.einsum("i,kij,j->k", y, k, x)
+    np.testing.assert_allclose(up @ pieces.bilinear(y, x), ref, rtol=1e-12, atol=1e-12)
