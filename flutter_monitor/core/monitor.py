@@ -465,6 +465,7 @@ class FlutterMonitor:
                     beta,
                     cfg.uncertainty,
                     cfg.flutter,
+                    stations=field is None,
                 )
                 if self._robust_note:
                     robust = replace(robust, note=self._robust_note)

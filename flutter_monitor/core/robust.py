@@ -89,7 +89,8 @@ _NULL_RATIO = 1e-7
 #: Largest ``|y^T x|`` (unit vectors; 0 at a Jordan block, about the pair's relative
 #: spread near one) and largest relative spread of the pair at ``lambda_cr``.
 _JORDAN_TOL = 1e-3
-#: Smallest ``|y^T a_f x| / ||a_f||`` (unit x, y) for a trusted derivative.
+#: Smallest ``|y^T a_f x| / ||a_f||_F`` (unit x, y) for a trusted derivative (the Frobenius
+#: norm bounds the 2-norm from above: the test is at least as strict).
 _DENOMINATOR_MIN = 1e-8
 
 
@@ -187,6 +188,29 @@ class RobustPieces:
         full[ju, iu] = np.arange(iu.size)
         return iu * r + ju, full.ravel()
 
+    @cached_property
+    def stations(self) -> tuple[NDArray, NDArray, NDArray]:
+        """``k_sens``, ``k_design`` and ``k_theta`` per column-boundary station (lazily).
+
+        ``(nx + 1) * 4`` rows ``(station, component)`` per block instead of ``nx * 2 * 4``:
+        the rows of the two zones that share a station summed, for zone values taken from
+        the stations (a field linear within each column, e.g. Eq 13), about half of the
+        memory traffic of the zone pieces. Summed in double precision.
+        """
+        nx = self.k_d.shape[0] // 8
+
+        def summed(p: NDArray) -> NDArray:
+            u = p.shape[-1]
+            kz = p.reshape(p.shape[:-2] + (-1, nx, 2, 4, u)).astype(float)
+            ks = np.zeros(kz.shape[:-4] + (nx + 1, 4, u))
+            ks[..., :-1, :, :] += kz[..., 0, :, :]  # left edge of column c: station c
+            ks[..., 1:, :, :] += kz[..., 1, :, :]  # right edge: station c + 1
+            return ks.reshape(p.shape[:-2] + (-1, u))
+
+        design = summed(self.k_design)
+        theta = summed(self.k_theta).astype(np.float32)
+        return design.astype(np.float32), design, theta
+
     def matrix(self, upper: NDArray) -> NDArray:
         """Restore the symmetric ``(r, r)`` matrix of an upper triangle ``(U,)``."""
         return upper.take(self._triangle[1]).reshape(self.size, self.size)
@@ -225,7 +249,9 @@ def build_pieces(model: PanelModel, reduced: ReducedModel) -> RobustPieces:
     k_nom = _upper(reduced.k_zone, r)
     k_b = _upper(_projected(model, v, gb), r) if np.any(gb) else None
     stack = np.vstack([k_nom, k_d] + ([] if k_b is None else [k_b]))
-    return RobustPieces(k_b, k_d, k_theta, stack.astype(np.float32), stack, r)
+    pieces = RobustPieces(k_b, k_d, k_theta, stack.astype(np.float32), stack, r)
+    _ = pieces.stations  # at start-up, not at the first update
+    return pieces
 
 
 def _scaled(props: PlyProperties, f: NDArray) -> PlyProperties:
@@ -335,12 +361,16 @@ def robust_bound(
     beta: float,
     unc: UncertaintyConfig,
     fcfg: FlutterConfig,
+    stations: bool = False,
 ) -> RobustBound:
     """Compute the robust lower bound at one condition (module docstring).
 
     ``prob`` and ``result`` are the nominal online problem and onset; ``props`` the ply
-    properties at the stations from which ``to_zones(reduced_stiffness(props))`` gives the
+    properties at the points from which ``to_zones(reduced_stiffness(props))`` gives the
     zone values ``(4, nx, 2)`` of the nominal stiffness; ``beta`` piston theory's beta.
+    ``stations``: ``props`` are at the ``nx + 1`` column boundaries and ``to_zones``
+    shares them between the zones that meet there (the linear field): the products then
+    use :attr:`RobustPieces.stations` (the same numbers, to round-off).
     """
     n_plies = len(model.config.plate.layup_deg)
     names = parameter_names(n_plies)
@@ -374,24 +404,35 @@ def robust_bound(
             f"y^T x = {float(y @ x):.2g})"
         )
     den = float(y @ a_f @ x)
-    if not abs(den) > _DENOMINATOR_MIN * np.linalg.norm(a_f, 2):
+    if not abs(den) > _DENOMINATOR_MIN * np.linalg.norm(a_f):
         return unavailable(f"the exceptional point is ill-conditioned (y^T A x = {den:.3g})")
     xr, yr = prob.phi_f @ x, prob.phi_f @ y
     weights = pieces.bilinear(yr, xr)
-    # Bilinear forms y_r^T K_piece x_r, zone by zone (single-precision product).
-    w = (pieces.k_sens @ weights.astype(np.float32)).astype(float)
-    nz = reduced.k_zone.shape[0]
+    coef: Callable[[NDArray], NDArray]
+    if stations:
+        k_sens, k_design, k_theta = pieces.stations
+
+        def coef(q: NDArray) -> NDArray:  # (..., 4, nx + 1) -> (..., (nx + 1) * 4)
+            qs = np.swapaxes(q, -1, -2)
+            return qs.reshape(qs.shape[:-2] + (-1,))
+
+    else:
+        k_sens, k_design, k_theta = pieces.k_sens, pieces.k_design, pieces.k_theta
+
+        def coef(q: NDArray) -> NDArray:
+            return _coef(to_zones(q))
+
+    # Bilinear forms y_r^T K_piece x_r, row by row (single-precision product).
+    w = (k_sens @ weights.astype(np.float32)).astype(float)
+    nz = k_theta.shape[1]
     w_nom, w_d = w[:nz], w[nz : 2 * nz]
     w_b = w[2 * nz :] if pieces.k_b is not None else 0.0
-    zq = to_zones(reduced_stiffness(props))
-    cq = _coef(zq)
-    dq = _coef(to_zones(material_derivatives(props)))  # (4, Z)
+    cq = coef(reduced_stiffness(props))
+    dq = coef(material_derivatives(props))  # (4, rows)
     # dK/dtheta_k at the nominal zone stiffness, (n_plies, U): the angle sensitivities and
     # the first-order angle term of the design point.
     k_th = (
-        (cq.astype(np.float32) @ pieces.k_theta).astype(float)
-        if unc.ply_angle_sigma_deg > 0.0
-        else None
+        (cq.astype(np.float32) @ k_theta).astype(float) if unc.ply_angle_sigma_deg > 0.0 else None
     )
     num = np.concatenate(
         [
@@ -417,15 +458,15 @@ def robust_bound(
     if np.any(f <= 0.0) or st <= 0.0:
         return unavailable("the design point lies at a non-positive modulus or thickness", sens)
     try:
-        zq_p = to_zones(reduced_stiffness(_scaled(props, f)))
-        c_p = _coef(zq_p)
+        q_p = reduced_stiffness(_scaled(props, f))
+        c_p = coef(q_p)
         # K(Q*, s t) = s K(Q*) + (s^3 - s) K_D(Q*) + (s^2 - s) K_B(Q*), plus the angles:
         # one product with the stacked pieces.
         scales = [st, st**3 - st] + ([st * st - st] if pieces.k_b is not None else [])
-        k_p = np.concatenate([c * c_p for c in scales]) @ pieces.k_design
+        k_p = np.concatenate([c * c_p for c in scales]) @ k_design
         if k_th is not None:
             k_p = k_p + dp[6:] @ k_th
-        prob_p = reduced.online_problem(st * zq_p, stiffness=pieces.matrix(k_p))
+        prob_p = reduced.online_problem(st * to_zones(q_p), stiffness=pieces.matrix(k_p))
         # Only an onset below the first-order bound can lower it: search up to there.
         lam_lin = float(model.lambda_from_q(q_lin, beta))
         lam_top = min(lam_lin, fcfg.lambda_max)

@@ -28,11 +28,11 @@ from flutter_monitor.core.config import (
     load_config,
 )
 from flutter_monitor.core.model import PanelModel
-from flutter_monitor.core.monitor import FlightCondition, FlutterMonitor, Status
+from flutter_monitor.core.monitor import FlightCondition, FlutterMonitor, Status, _station_zones
 from flutter_monitor.core.montecarlo import full_q_cr, monte_carlo, perturbed_config
 from flutter_monitor.core.reduced import CertificationError
 from flutter_monitor.core.report_values import report_values
-from flutter_monitor.core.robust import RobustPieces, _upper
+from flutter_monitor.core.robust import RobustPieces, _coef, _upper
 from flutter_monitor.core.thermal import LinearField
 from flutter_monitor.validation.robust_report import SCATTER  # the documented case's scatter
 
@@ -457,3 +457,41 @@ def test_pieces_keep_the_upper_triangle_exactly() -> None:
     y, x = rng.standard_normal(r), rng.standard_normal(r)
     ref = np.einsum("i,kij,j->k", y, k, x)
     np.testing.assert_allclose(up @ pieces.bilinear(y, x), ref, rtol=1e-12, atol=1e-12)
+
+
+def test_station_pieces_equal_the_zone_pieces() -> None:
+    """Station rows contracted with station values equal the zone rows contracted with the
+    zone values of those stations (every block and ply)."""
+    mon = FlutterMonitor(_panel(0.45, lambda_rtol=FAST, layup=(30.0, -30.0, 15.0, 45.0)))
+    pieces = mon.robust_pieces
+    assert pieces.k_b is not None  # three blocks
+    nx = mon.model.mesh.nx
+    rng = np.random.default_rng(8)
+    q = rng.uniform(1e9, 7e10, (4, nx + 1))
+    zone = _coef(_station_zones(q))
+    station = q.T.ravel()
+    k_sens, k_design, k_theta = pieces.stations
+    assert k_design.shape == (3 * (nx + 1) * 4, pieces.k_d.shape[1])
+    ref = np.concatenate([zone] * 3) @ pieces.k_design
+    got = np.concatenate([station] * 3) @ k_design
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+    ref_t = zone @ pieces.k_theta.astype(float)
+    got_t = station @ k_theta.astype(float)
+    np.testing.assert_allclose(got_t, ref_t, rtol=0, atol=1e-6 * np.abs(ref_t).max())
+    assert k_sens.dtype == np.float32 and k_theta.dtype == np.float32
+
+
+def test_station_pieces_give_the_zone_pieces_bound() -> None:
+    """The linear field's bound (station pieces) against the same field given per column
+    (zone pieces): the same sensitivities and bound, to the single-precision rounding."""
+    mon = FlutterMonitor(_panel(lambda_rtol=FAST))
+    c = FlightCondition(MACH, Q_PA, 80.0, 20.0)
+    a = mon.update(c)
+    b = mon.update(c, field=LinearField(80.0, 20.0))
+    ra, rb = a.robust, b.robust
+    assert ra.available and rb.available, (a.reasons, b.reasons)
+    scale = np.abs(ra.sensitivities).max()
+    np.testing.assert_allclose(ra.sensitivities, rb.sensitivities, rtol=0, atol=1e-5 * scale)
+    assert ra.q_lower_pa == pytest.approx(rb.q_lower_pa, rel=1e-5)
+    assert ra.q_linear_pa == pytest.approx(rb.q_linear_pa, rel=1e-5)
+    assert a.critical_dynamic_pressure_pa == pytest.approx(b.critical_dynamic_pressure_pa, rel=1e-9)
