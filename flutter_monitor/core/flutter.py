@@ -895,6 +895,14 @@ _HINT_GRID = np.array(
 )
 
 
+#: Points of the stacked first round when the hint is at or beyond ``lambda_max`` (a search
+#: that is to show that there is no onset below its limit, e.g. the robust bound's design
+#: point), as fractions of ``lambda_max``: every one below the limit, denser towards it.
+#: On the robust bound's design points of the default and wide angle-ply panels they
+#: certify with 9 samples where the hint's grid takes 12.
+_TOP_GRID = np.array([0.0, 0.22, 0.44, 0.64, 0.8, 0.9, 0.95, 0.98, 1.0])
+
+
 #: Largest modal problem whose first samples are stacked around a hint. Stacking saves
 #: NumPy's per-call overhead, which dominates on small matrices (on recorded online
 #: problems: 0.35-0.8 times the time at 12 to 16 modes); at 34 modes it saves nothing,
@@ -929,7 +937,9 @@ def coalescence_boundary(
     max_evaluations : budget of eigen-decompositions before giving up the certificate
     hint : a guess of ``lambda_cr`` (the monitor's comes from a table over its envelope,
         :mod:`~flutter_monitor.core.onset_guess`); the first samples are then expanded in
-        one stacked call at points around it (:data:`_HINT_GRID`). Only the speed depends
+        one stacked call at points around it (:data:`_HINT_GRID`; a hint at or beyond
+        ``lambda_max`` says that the onset is expected there or above, and the points are
+        :data:`_TOP_GRID`, below the limit). Only the speed depends
         on it: the certificate and the result are those of the samples, wherever they are
         (to the root's tolerance). The stacked samples add to ``evaluations`` (a good guess
         costs a few more eigenproblems in all, and less time). Ignored unless positive and
@@ -952,7 +962,10 @@ def coalescence_boundary(
     guess = math.nan if hint is None else float(hint)
     usable = 0.0 < guess < math.inf and 0.0 < lam_max < math.inf
     if usable and srch.limit >= 4 * _HINT_GRID.size and kappa.size <= _HINT_MAX_SIZE:
-        grid = np.unique(np.minimum(guess * _HINT_GRID[_HINT_GRID > 0.0], lam_max))
+        if guess >= lam_max:
+            grid = lam_max * _TOP_GRID[_TOP_GRID > 0.0]
+        else:
+            grid = np.unique(np.minimum(guess * _HINT_GRID[_HINT_GRID > 0.0], lam_max))
         first = srch.sample_batch(np.concatenate([[0.0], grid]))
         s0 = first.pop(0)
     else:

@@ -88,6 +88,39 @@ def test_hinted_search_matches_oracle_and_plain_search(seed):
         assert res.lambda_cr == pytest.approx(plain.lambda_cr, rel=RTOL_PLAIN, abs=1e-12), where
 
 
+#: Search limits as multiples of the onset (of ``lambda_max / 2`` when there is none) for
+#: searches whose hint is their limit (the robust bound's design point): below the onset,
+#: just below and just above it, and well above it.
+TOP_FACTORS = (0.6, 0.97, 0.995, 1.005, 1.03, 1.5)
+
+
+@pytest.mark.parametrize("seed", range(N_PROBLEMS), ids=problem_ids())
+def test_search_up_to_its_hint_matches_oracle_and_plain_search(seed):
+    """A hint at the limit (:data:`flutter._TOP_GRID`): an onset whose pair turns
+    significant below the limit is the oracle's; none is found where it turns significant
+    beyond it."""
+    kappa, a_hat, lambda_max, kappa_max = random_modal_problem(seed)
+    ref = _oracle(seed)
+    base = ref.lambda_cr if ref.found and ref.lambda_cr > 0.0 else 0.5 * lambda_max
+    top = TOP_FACTORS[seed % len(TOP_FACTORS)] * base
+    plain = coalescence_boundary(kappa, a_hat, top, TOL, kappa_max=kappa_max)
+    res = coalescence_boundary(kappa, a_hat, top, TOL, kappa_max=kappa_max, hint=top)
+    # Found where the pair turns significant below the limit (the oracle's scan step
+    # decides it only beyond one step from the limit).
+    sig = ref.lambda_significant if ref.found else math.inf
+    where = f"family={family(seed)} n={kappa.size} top={top}\n  oracle: {ref}\n  {res}"
+    assert res.certified, where
+    if abs(sig - top) > ref.step:
+        assert res.found == (sig < top), where
+    if res.found:
+        assert abs(res.lambda_cr - ref.lambda_cr) <= max(
+            RTOL_ORACLE * ref.lambda_cr, 1e-9 * lambda_max
+        ), where
+    assert (res.found, res.certified, res.modes) == (plain.found, plain.certified, plain.modes)
+    if plain.found:
+        assert res.lambda_cr == pytest.approx(plain.lambda_cr, rel=RTOL_PLAIN, abs=1e-12), where
+
+
 @pytest.mark.parametrize(
     "hint, lambda_max, budget",
     [
