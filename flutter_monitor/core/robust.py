@@ -57,10 +57,11 @@ from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg.lapack import dgesdd as _dgesdd
 from scipy.special import ndtri
 
 from .config import ROBUST_LAMBDA_RTOL, FlutterConfig, UncertaintyConfig
-from .flutter import FlutterResult
+from .flutter import FlutterResult, _eig
 from .laminate import layup_matrices, reduced_stiffness
 from .materials import PlyProperties
 from .model import PanelModel
@@ -390,13 +391,15 @@ def robust_bound(
     # Null vectors of the exceptional point.
     a_f = prob.a_f
     h = np.diag(prob.kappa_f) + lam * a_f - float(result.kappa_cr) * np.eye(a_f.shape[0])
-    u, s, vt = np.linalg.svd(h)
+    u, s, vt, info = _dgesdd(h)
+    if info != 0:
+        return unavailable(f"the SVD at the onset failed (dgesdd info={info})")
     if not s[-1] <= _NULL_RATIO * s[-2]:
         return unavailable(
             f"the onset pair is not a clean exceptional point (null ratio {s[-1] / s[-2]:.2g})"
         )
     x, y = vt[-1], u[:, -1]
-    mu = np.linalg.eigvals(h)  # shifted by mu_cr: the pair is at 0
+    mu, _ = _eig(h, vectors=False)  # shifted by mu_cr: the pair is at 0
     spread = float(np.abs(np.diff(mu[np.argsort(np.abs(mu))[:2]]))[0]) / abs(result.kappa_cr)
     if not (abs(float(y @ x)) <= _JORDAN_TOL and spread <= _JORDAN_TOL):
         return unavailable(
