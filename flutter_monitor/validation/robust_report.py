@@ -93,12 +93,12 @@ def robust_section(config: Path, out: Path, samples: int = 400, seed: int = 14) 
     share += f"{int(lo)} to {int(hi)})"
     emp = f"{q_emp:.6g} Pa (bound / quantile = {bound / q_emp:.4f})"
     engine = (
-        f"The engine is certified to `lambda_cr` within {cert.lambda_rtol:g} of the full path "
-        f"(reduced basis r = {cert.basis_size}, {cert.flutter_modes} flutter modes)"
+        f"The engine (reduced basis r = {cert.basis_size}, {cert.flutter_modes} flutter "
+        f"modes) is certified to `lambda_cr` within {cert.lambda_rtol:g} of the full path"
     )
     if cert.lambda_rtol <= ROBUST_LAMBDA_RTOL:
         engine += (
-            " (the automatic `reduced.lambda_rtol` with an `uncertainty` section), which keeps"
+            ", the automatic `reduced.lambda_rtol` with an `uncertainty` section, which keeps"
             " the sensitivities within 1e-3 of the full path's central differences"
             " (`tests/core/test_robust.py`)."
         )
