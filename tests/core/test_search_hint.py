@@ -79,7 +79,13 @@ def test_hinted_search_matches_oracle_and_plain_search(seed):
     )
     where = f"family={family(seed)} n={kappa.size} hint={factor}x\n  oracle: {ref}\n  {res}"
     assert res.found == ref.found, where
-    if ref.found:
+    _agrees(res, ref, plain, lambda_max, where)
+
+
+def _agrees(res, ref: OracleResult, plain, lambda_max: float, where: str) -> None:
+    """A found onset is the oracle's (to ``RTOL_ORACLE``), and the result is the plain
+    search's: the same found, certificate and modes, ``lambda_cr`` to ``RTOL_PLAIN``."""
+    if res.found:
         assert abs(res.lambda_cr - ref.lambda_cr) <= max(
             RTOL_ORACLE * ref.lambda_cr, 1e-9 * lambda_max
         ), where
@@ -112,13 +118,7 @@ def test_search_up_to_its_hint_matches_oracle_and_plain_search(seed):
     assert res.certified, where
     if abs(sig - top) > ref.step:
         assert res.found == (sig < top), where
-    if res.found:
-        assert abs(res.lambda_cr - ref.lambda_cr) <= max(
-            RTOL_ORACLE * ref.lambda_cr, 1e-9 * lambda_max
-        ), where
-    assert (res.found, res.certified, res.modes) == (plain.found, plain.certified, plain.modes)
-    if plain.found:
-        assert res.lambda_cr == pytest.approx(plain.lambda_cr, rel=RTOL_PLAIN, abs=1e-12), where
+    _agrees(res, ref, plain, lambda_max, where)
 
 
 @pytest.mark.parametrize(
