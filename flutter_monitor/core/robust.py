@@ -461,15 +461,15 @@ def robust_bound(
     if np.any(f <= 0.0) or st <= 0.0:
         return unavailable("the design point lies at a non-positive modulus or thickness", sens)
     try:
-        q_p = reduced_stiffness(_scaled(props, f))
-        c_p = coef(q_p)
+        qs_p = reduced_stiffness(_scaled(props, f))  # ply stiffness at the design point
+        c_p = coef(qs_p)
         # K(Q*, s t) = s K(Q*) + (s^3 - s) K_D(Q*) + (s^2 - s) K_B(Q*), plus the angles:
         # one product with the stacked pieces.
         scales = [st, st**3 - st] + ([st * st - st] if pieces.k_b is not None else [])
         k_p = np.concatenate([c * c_p for c in scales]) @ k_design
         if k_th is not None:
             k_p = k_p + dp[6:] @ k_th
-        prob_p = reduced.online_problem(st * to_zones(q_p), stiffness=pieces.matrix(k_p))
+        prob_p = reduced.online_problem(st * to_zones(qs_p), stiffness=pieces.matrix(k_p))
         # Only an onset below the first-order bound can lower it: search up to there.
         lam_lin = float(model.lambda_from_q(q_lin, beta))
         lam_top = min(lam_lin, fcfg.lambda_max)
