@@ -64,7 +64,13 @@ from .membrane import ThermalStrainTable, buckling_factor
 from .model import PanelModel
 from .modeshape import dominant_half_waves, sine_coefficients
 from .modeshape import half_waves as mode_half_waves
-from .reduced import DAMPED_SCOPE_NOTE, Certificate, ReducedModel, build_certified_model
+from .reduced import (
+    DAMPED_SCOPE_NOTE,
+    N_CERTIFIED_FREQUENCIES,
+    Certificate,
+    ReducedModel,
+    build_certified_model,
+)
 from .robust import RobustBound, RobustPieces, accuracy_note, build_pieces, robust_bound
 from .thermal import LinearField, TemperatureField
 
@@ -78,8 +84,9 @@ LOW_MACH_WARNING = 1.6
 Q_MAX_PA = 1.0e7
 #: Mach numbers above this are rejected as absurd.
 MACH_MAX = 30.0
-#: Number of frequencies reported.
-N_REPORTED = 6
+#: Number of frequencies reported: the certified ones (the online problem computes the
+#: lowest ``max(m, N_CERTIFIED_FREQUENCIES)`` natural modes).
+N_REPORTED = N_CERTIFIED_FREQUENCIES
 
 
 class Status(str, enum.Enum):

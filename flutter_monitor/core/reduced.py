@@ -298,7 +298,8 @@ class ReducedModel:
 
         Raises :class:`~flutter_monitor.core.analysis.SingularPanelError` if the reduced
         stiffness is not positive definite: its Cholesky factorisation fails, or the lowest
-        kappa is at most 1e-8 times the trace (the trace bounds the largest from above).
+        kappa is at most 1e-8 times its Frobenius norm (which bounds the largest kappa from
+        above, by at most ``sqrt(r)`` times it).
         """
         kr = self.stiffness(zone_q) if stiffness is None else stiffness
         if extra is not None:
@@ -316,9 +317,11 @@ class ReducedModel:
         if info != 0 or found != p:
             raise np.linalg.LinAlgError(f"dsyevr failed (info={info}, {found} of {p} modes)")
         kappa = kappa[:p]
-        if kappa[0] <= 1e-8 * abs(float(np.trace(kr))):
+        scale = float(np.linalg.norm(kr))  # Frobenius: between kappa_max and sqrt(r) kappa_max
+        if kappa[0] <= 1e-8 * scale:
             raise SingularPanelError(
-                f"reduced stiffness not positive definite (lowest kappa {kappa[0]:.3g})"
+                f"reduced stiffness not positive definite to working precision (lowest kappa "
+                f"{kappa[0]:.3g}, at most 1e-8 of its norm {scale:.3g})"
             )
         a_hat = self.a_hat
         krylov, info = _dpotrs(chol, a_hat @ modes, lower=1)  # K^-1 A Phi_p, (r, p)

@@ -79,11 +79,12 @@ def test_block_ritz_equals_the_full_rayleigh_ritz(case):
     assert set(np.unique(coords)) == {0.0, 1.0} and coords.sum() == m
 
 
-def _online_reference(red: ReducedModel, k: np.ndarray):
+def _online_reference(red: ReducedModel, k: np.ndarray, m: int | None = None):
     """The online problem's definition through the full eigendecomposition (modal
-    coordinates, K = diag(kappa)): flutter Ritz values and a_f up to the vectors' signs."""
+    coordinates, K = diag(kappa)): Ritz values of the basis of ``m`` modes (default: the
+    flutter basis) and its piston-theory matrix, up to the vectors' signs."""
     kappa, modes = sla.eigh(k)
-    m = red.flutter_modes
+    m = red.flutter_modes if m is None else m
     krylov = (modes.T @ (red.a_hat @ modes[:, :m])) / kappa[:, None]
     w = np.zeros((k.shape[0], 2 * m))
     w[:m, :m] = np.eye(m)
@@ -117,6 +118,15 @@ def test_online_problem_equals_the_full_eigendecomposition(r, m):
         prob.phi_f.T @ k @ prob.phi_f, np.diag(prob.kappa_f), atol=1e-9 * vals.max()
     )
     np.testing.assert_allclose(prob.natural_f, prob.modes[:, :m].T @ prob.phi_f, atol=1e-12)
+    # The frequency basis (p = max(m, 6) modes; its own Ritz block where p > m): the
+    # definition's Ritz values and the eigenvalues of its aeroelastic problem.
+    _, w_vals, w_aero = _online_reference(red, k, p)
+    np.testing.assert_allclose(np.diag(prob.k_w), w_vals, rtol=1e-11)
+    assert prob.phi_w.shape == (r, 2 * p)
+    lam = 3.0
+    got = np.sort_complex(np.linalg.eigvals(prob.k_w + lam * prob.a_w))
+    ref = np.sort_complex(np.linalg.eigvals(np.diag(w_vals) + lam * w_aero))
+    np.testing.assert_allclose(got, ref, rtol=1e-9)
 
 
 def test_online_problem_refuses_a_singular_stiffness():
