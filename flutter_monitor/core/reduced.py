@@ -254,18 +254,9 @@ class ReducedModel:
         zone pieces of both zones that share a station summed (``k_zone`` is symmetric per
         row), and the map ``(r * r,)`` from the triangle back to the full matrix.
         """
-        r = self.size
-        kz = self.k_zone.reshape(-1, 2, 4, r * r)  # (column, half, component, r * r)
-        nx = kz.shape[0]
-        ks = np.zeros((nx + 1, 4, r * r))
-        ks[:-1] += kz[:, 0]  # left edge of column c sits at station c
-        ks[1:] += kz[:, 1]  # right edge at station c + 1
-        iu, ju = np.triu_indices(r)
-        full = np.empty((r, r), dtype=np.intp)
-        full[iu, ju] = np.arange(iu.size)
-        full[ju, iu] = np.arange(iu.size)
-        upper = np.ascontiguousarray(ks.reshape(-1, r * r)[:, iu * r + ju])
-        return upper, full.ravel()
+        upper, full = _triangle_maps(self.size)
+        rows = _station_rows(self.k_zone, self.k_zone.shape[0] // 8)
+        return np.ascontiguousarray(rows[:, upper]), full
 
     def station_stiffness(self, q_stations: NDArray) -> NDArray:
         """Reduced stiffness in kappa units for ply stiffnesses at the stations ``(4, nx + 1)``.
@@ -367,6 +358,35 @@ class ReducedModel:
             natural=prob.natural_f,
             hint=hint,
         )
+
+
+def _triangle_maps(r: int) -> tuple[NDArray, NDArray]:
+    """Index the upper triangle of a symmetric ``(r, r)`` matrix, ``U = r (r + 1) / 2``.
+
+    Returns its flat indices ``(U,)`` and the map ``(r * r,)`` from the triangle back to
+    the symmetric matrix.
+    """
+    iu, ju = np.triu_indices(r)
+    full = np.empty((r, r), dtype=np.intp)
+    full[iu, ju] = np.arange(iu.size)
+    full[ju, iu] = np.arange(iu.size)
+    return iu * r + ju, full.ravel()
+
+
+def _station_rows(pieces: NDArray, nx: int) -> NDArray:
+    """Sum zone rows into column-boundary station rows.
+
+    ``(..., k nx 2 4, u)`` to ``(..., k (nx + 1) 4, u)`` for ``k`` stacked blocks in the
+    zone order of ``k_zone``. The rows of the two zones that share a station are summed
+    (in double precision), for zone values taken from the stations (a field linear within
+    each column, e.g. Eq 13).
+    """
+    u = pieces.shape[-1]
+    kz = pieces.reshape(pieces.shape[:-2] + (-1, nx, 2, 4, u)).astype(float)
+    ks = np.zeros(kz.shape[:-4] + (nx + 1, 4, u))
+    ks[..., :-1, :, :] += kz[..., 0, :, :]  # left edge of column c sits at station c
+    ks[..., 1:, :, :] += kz[..., 1, :, :]  # right edge at station c + 1
+    return ks.reshape(pieces.shape[:-2] + (-1, u))
 
 
 def _ritz_enriched(

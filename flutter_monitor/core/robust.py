@@ -65,7 +65,7 @@ from .flutter import FlutterResult, _eig
 from .laminate import layup_matrices, reduced_stiffness
 from .materials import PlyProperties
 from .model import PanelModel
-from .reduced import OnlineProblem, ReducedModel
+from .reduced import OnlineProblem, ReducedModel, _station_rows, _triangle_maps
 
 __all__ = [
     "PARAMETERS",
@@ -182,34 +182,21 @@ class RobustPieces:
     @cached_property
     def _triangle(self) -> tuple[NDArray, NDArray]:
         """Flat indices ``(U,)`` of the upper triangle and the map ``(r * r,)`` back."""
-        r = self.size
-        iu, ju = np.triu_indices(r)
-        full = np.empty((r, r), dtype=np.intp)
-        full[iu, ju] = np.arange(iu.size)
-        full[ju, iu] = np.arange(iu.size)
-        return iu * r + ju, full.ravel()
+        return _triangle_maps(self.size)
 
     @cached_property
     def stations(self) -> tuple[NDArray, NDArray, NDArray]:
-        """``k_sens``, ``k_design`` and ``k_theta`` per column-boundary station (lazily).
+        """``k_sens``, ``k_design`` and ``k_theta`` per column-boundary station.
 
         ``(nx + 1) * 4`` rows ``(station, component)`` per block instead of ``nx * 2 * 4``:
         the rows of the two zones that share a station summed, for zone values taken from
         the stations (a field linear within each column, e.g. Eq 13), about half of the
-        memory traffic of the zone pieces. Summed in double precision.
+        memory traffic of the zone pieces (``reduced._station_rows``). Built by
+        :func:`build_pieces`.
         """
         nx = self.k_d.shape[0] // 8
-
-        def summed(p: NDArray) -> NDArray:
-            u = p.shape[-1]
-            kz = p.reshape(p.shape[:-2] + (-1, nx, 2, 4, u)).astype(float)
-            ks = np.zeros(kz.shape[:-4] + (nx + 1, 4, u))
-            ks[..., :-1, :, :] += kz[..., 0, :, :]  # left edge of column c: station c
-            ks[..., 1:, :, :] += kz[..., 1, :, :]  # right edge: station c + 1
-            return ks.reshape(p.shape[:-2] + (-1, u))
-
-        design = summed(self.k_design)
-        theta = summed(self.k_theta).astype(np.float32)
+        design = _station_rows(self.k_design, nx)
+        theta = _station_rows(self.k_theta, nx).astype(np.float32)
         return design.astype(np.float32), design, theta
 
     def matrix(self, upper: NDArray) -> NDArray:
@@ -229,8 +216,7 @@ class RobustPieces:
 
 def _upper(pieces: NDArray, r: int) -> NDArray:
     """Rows of symmetric ``(r, r)`` matrices ``(..., r * r)`` to their upper triangles."""
-    iu, ju = np.triu_indices(r)
-    return np.ascontiguousarray(pieces[..., iu * r + ju])
+    return np.ascontiguousarray(pieces[..., _triangle_maps(r)[0]])
 
 
 def build_pieces(model: PanelModel, reduced: ReducedModel) -> RobustPieces:
