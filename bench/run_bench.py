@@ -437,6 +437,15 @@ def damped(n: int, n_updates: int) -> dict:
 THERMAL_TARGETS = {"thermal_update_median_ms_10x10": 1.0, "thermal_update_p99_ms_10x10": 3.0}
 
 
+def linalg_floor(n_updates: int) -> dict:
+    """Issues 10 and 11: the time one update spends in LAPACK and ``numpy.linalg`` alone
+    (:mod:`linalg_floor`), beside its median, on the default panel free and restrained."""
+    sys.path.insert(0, str(ROOT / "bench"))
+    from linalg_floor import floor
+
+    return floor(n_updates)
+
+
 def _single_threaded() -> int:
     from flutter_monitor.ros.node import limit_blas_threads
 
@@ -456,7 +465,16 @@ def main() -> int:
         action="store_true",
         help="only the restrained-edge (thermal prestress) update timing (issue 11)",
     )
+    p.add_argument(
+        "--floor-only",
+        action="store_true",
+        help="only the update's linear-algebra time (issues 10 and 11)",
+    )
     args = p.parse_args()
+    if args.floor_only:
+        _single_threaded()
+        print(json.dumps({"linalg_floor": linalg_floor(300)}, indent=2))
+        return 0
     if args.robust_only:
         _single_threaded()
         print(json.dumps({"robust": robust(10, 300), "targets": {"robust_over_plain": 2.0}}))
@@ -489,6 +507,8 @@ def main() -> int:
         "damped": damped(10, 100 if args.quick else 300),
         "precompute_memory": [memory(n) for n in sizes],
         "online_random_panels": online_random_panels(10 if args.quick else 40, 50),
+        # Issues 10 and 11: the update's time inside LAPACK and numpy.linalg alone.
+        "linalg_floor": linalg_floor(100 if args.quick else 300),
     }
     if not args.quick:
         result["node_latency"] = node_latency(args.node_duration)
