@@ -910,6 +910,43 @@ _TOP_GRID = np.array([0.0, 0.22, 0.44, 0.64, 0.8, 0.9, 0.95, 0.98, 1.0])
 _HINT_MAX_SIZE = 24
 
 
+def _checked_problem(
+    kappa: NDArray,
+    a_hat: NDArray,
+    lambda_max: float,
+    kappa_max: float | None,
+    matrix_ok: bool = False,
+) -> tuple[NDArray, NDArray, float, float]:
+    """Check a search's arguments: a ``ValueError`` names the bad one and what is allowed.
+
+    Returns ``kappa`` and ``a_hat`` as float arrays, ``lambda_max`` and the trust window
+    as floats. ``kappa`` is ``(n,)``, or also a full ``(n, n)`` stiffness where
+    ``matrix_ok``. A certified search needs a bounded range: an infinite or non-positive
+    ``lambda_max`` would give a march with no end or a certificate of nothing.
+    """
+    kappa = np.asarray(kappa, dtype=float)
+    a_hat = np.asarray(a_hat, dtype=float)
+    n = kappa.shape[0] if kappa.ndim else 0
+    square = matrix_ok and kappa.shape == (n, n)
+    if n == 0 or not (kappa.ndim == 1 or square):
+        allowed = "(n,) or (n, n)" if matrix_ok else "(n,)"
+        raise ValueError(f"kappa must have shape {allowed} with n >= 1, got {kappa.shape}")
+    if a_hat.shape != (n, n):
+        raise ValueError(f"a_hat must have shape ({n}, {n}) to match kappa, got {a_hat.shape}")
+    if not (np.isfinite(kappa).all() and np.isfinite(a_hat).all()):
+        raise ValueError("kappa and a_hat must be finite (a NaN or infinity was given)")
+    lam_max = float(lambda_max)
+    if not (0.0 < lam_max < math.inf):
+        raise ValueError(
+            f"lambda_max must be finite and positive, got {lambda_max!r}: "
+            "the certified search needs a bounded range"
+        )
+    kmax = math.inf if kappa_max is None else float(kappa_max)
+    if not kmax > 0.0:  # also NaN
+        raise ValueError(f"kappa_max must be positive (or None for no window), got {kappa_max!r}")
+    return kappa, a_hat, lam_max, kmax
+
+
 def coalescence_boundary(
     kappa: NDArray,
     a_hat: NDArray,
@@ -943,14 +980,20 @@ def coalescence_boundary(
         on it: the certificate and the result are those of the samples, wherever they are
         (to the root's tolerance). The stacked samples add to ``evaluations`` (a good guess
         costs a few more eigenproblems in all, and less time). Ignored unless positive and
-        finite, with a finite positive ``lambda_max``, a budget of at least four times
-        the grid and at most :data:`_HINT_MAX_SIZE` modes.
+        finite, with a budget of at least four times the grid and at most
+        :data:`_HINT_MAX_SIZE` modes.
+
+    Raises
+    ------
+    ValueError
+        for arrays of the wrong shape or with NaN or infinite entries, a ``lambda_max``
+        that is not finite and positive, a ``kappa_max`` that is not positive, or an
+        ``imag_tolerance`` outside ``(0, 1)``; the message names the argument.
     """
-    kappa = np.asarray(kappa, dtype=float)
-    a_hat = np.asarray(a_hat, dtype=float)
-    kmax = math.inf if kappa_max is None else float(kappa_max)
+    kappa, a_hat, lam_max, kmax = _checked_problem(kappa, a_hat, lambda_max, kappa_max)
     tol = float(imag_tolerance)
-    lam_max = float(lambda_max)
+    if not 0.0 < tol < 1.0:
+        raise ValueError(f"imag_tolerance must lie in (0, 1), got {imag_tolerance!r}")
     if natural is None:
         natural = np.eye(kappa.size)[np.argsort(kappa, kind="stable")]
     srch = _Search(kappa, a_hat, tol, kmax, max_evaluations)
@@ -960,7 +1003,7 @@ def coalescence_boundary(
 
     first: list[_Sample | None] = []
     guess = math.nan if hint is None else float(hint)
-    usable = 0.0 < guess < math.inf and 0.0 < lam_max < math.inf
+    usable = 0.0 < guess < math.inf
     if usable and srch.limit >= 4 * _HINT_GRID.size and kappa.size <= _HINT_MAX_SIZE:
         if guess >= lam_max:
             grid = lam_max * _TOP_GRID[_TOP_GRID > 0.0]
@@ -1303,13 +1346,22 @@ def damped_boundary(
     the march needs many samples: on the default panel about 25 eigenproblems with
     aerodynamic damping or ``zeta = 0.02``, 280 with ``zeta = 1e-4`` alone, and beyond the
     budget (uncertified) with ``zeta = 1e-5`` alone.
+
+    Raises ``ValueError`` for bad arguments, as :func:`coalescence_boundary` does, and for
+    a ``g_hat`` of another shape than ``a_hat`` or a negative ``zeta``.
     """
+    kappa, a_hat, lam_max, kmax = _checked_problem(
+        kappa, a_hat, lambda_max, kappa_max, matrix_ok=True
+    )
+    g_hat = np.asarray(g_hat, dtype=float)
+    if g_hat.shape != a_hat.shape or not np.isfinite(g_hat).all():
+        raise ValueError(f"g_hat must be finite with shape {a_hat.shape}, got {g_hat.shape}")
+    if not 0.0 <= float(zeta) < math.inf:
+        raise ValueError(f"zeta must be finite and non-negative, got {zeta!r}")
     s0, s1 = _state_pencil(kappa, a_hat, g_hat, zeta)
     n = s0.shape[0] // 2
     tol = 1e-9 * float(np.sqrt(np.max(np.abs(-s0[n:, :n].diagonal()))))
-    kmax = math.inf if kappa_max is None else float(kappa_max)
     w = math.sqrt(kmax)
-    lam_max = float(lambda_max)
     counter = [0]
 
     def growth(lam: float) -> float:

@@ -9,7 +9,7 @@ import scipy.sparse.linalg as spla
 from panels import isotropic_panel, variant
 
 from flutter_monitor.core.analysis import flutter_analysis, natural_modes
-from flutter_monitor.core.flutter import coalescence_boundary
+from flutter_monitor.core.flutter import coalescence_boundary, damped_boundary
 from flutter_monitor.core.model import PanelModel
 from flutter_monitor.core.thermal import LinearField, UniformField
 
@@ -202,3 +202,50 @@ def test_no_flutter_below_limit_is_an_answer():
     a = np.array([[0.0, 1.0], [-1.0, 0.0]])  # onset at 150
     res = coalescence_boundary(kappa, a, 100.0)
     assert not res.found and np.isnan(res.lambda_cr) and res.lambda_max == 100.0
+
+
+_K2 = np.array([1.0, 4.0])
+_A2 = np.array([[0.0, 1.0], [-1.0, 0.0]])  # onset at lambda = 1.5 (the pair coalesces)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"lambda_max": np.inf}, "lambda_max must be finite and positive, got inf"),
+        ({"lambda_max": np.nan}, "lambda_max must be finite and positive, got nan"),
+        ({"lambda_max": -1.0}, "lambda_max must be finite and positive, got -1.0"),
+        ({"lambda_max": 0.0}, "lambda_max must be finite and positive, got 0.0"),
+        ({"kappa": np.array([1.0, np.nan])}, "kappa and a_hat must be finite"),
+        ({"a_hat": np.ones((3, 3))}, r"a_hat must have shape \(2, 2\)"),
+        ({"kappa": np.eye(2)}, r"kappa must have shape \(n,\)"),
+        ({"kappa_max": 0.0}, "kappa_max must be positive"),
+        ({"imag_tolerance": 0.0}, r"imag_tolerance must lie in \(0, 1\)"),
+    ],
+    ids=["inf", "nan", "negative", "zero", "nan-kappa", "shape", "matrix", "window", "tol"],
+)
+def test_search_refuses_bad_arguments_with_the_reason(kwargs, message):
+    args = {"kappa": _K2, "a_hat": _A2, "lambda_max": 10.0} | kwargs
+    with pytest.raises(ValueError, match=message):
+        coalescence_boundary(**args)
+    # The same problem with good arguments has the closed-form onset: the eigenvalues of
+    # [[1, l], [-l, 4]] are 2.5 +- sqrt(2.25 - l^2).
+    res = coalescence_boundary(_K2, _A2, 10.0)
+    assert res.found and res.certified
+    assert res.lambda_cr == pytest.approx(1.5, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"lambda_max": np.inf}, "lambda_max must be finite and positive"),
+        ({"g_hat": np.ones((3, 3))}, r"g_hat must be finite with shape \(2, 2\)"),
+        ({"zeta": -0.01}, "zeta must be finite and non-negative"),
+        ({"kappa": np.ones((2, 3))}, r"kappa must have shape \(n,\) or \(n, n\)"),
+    ],
+    ids=["inf", "g-shape", "zeta", "kappa-shape"],
+)
+def test_damped_search_refuses_bad_arguments_with_the_reason(kwargs, message):
+    args = {"kappa": _K2, "a_hat": _A2, "g_hat": np.zeros((2, 2)), "zeta": 0.0}
+    args |= {"lambda_max": 10.0} | kwargs
+    with pytest.raises(ValueError, match=message):
+        damped_boundary(**args)

@@ -128,19 +128,9 @@ def test_search_up_to_its_hint_matches_oracle_and_plain_search(seed):
         (math.inf, None, 2000),
         (-1.0, None, 2000),
         (0.0, None, 2000),
-        (1.0, -5.0, 2000),  # no range to search: a hint must not invent one
-        (1.0, 0.0, 2000),
         (1.0, None, 20),  # a budget too small for the stacked grid
     ],
-    ids=[
-        "nan",
-        "inf",
-        "negative",
-        "zero",
-        "lambda_max<0",
-        "lambda_max=0",
-        "budget",
-    ],
+    ids=["nan", "inf", "negative", "zero", "budget"],
 )
 def test_unusable_hint_is_ignored(hint, lambda_max, budget):
     kappa, a_hat, lam_max, kappa_max = random_modal_problem(3)
@@ -149,8 +139,15 @@ def test_unusable_hint_is_ignored(hint, lambda_max, budget):
     plain = coalescence_boundary(*args, kappa_max=kappa_max, max_evaluations=budget)
     res = coalescence_boundary(*args, kappa_max=kappa_max, max_evaluations=budget, hint=hint)
     assert res == plain
-    if lam_max <= 0.0:
-        assert not res.found
+
+
+@pytest.mark.parametrize("lambda_max", [-5.0, 0.0], ids=["lambda_max<0", "lambda_max=0"])
+def test_no_range_to_search_is_refused_with_or_without_a_hint(lambda_max):
+    """A hint must not invent a range: both calls refuse it, naming ``lambda_max``."""
+    kappa, a_hat, _, kappa_max = random_modal_problem(3)
+    for hint in (None, 1.0):
+        with pytest.raises(ValueError, match="lambda_max must be finite and positive"):
+            coalescence_boundary(kappa, a_hat, lambda_max, TOL, kappa_max=kappa_max, hint=hint)
 
 
 def test_hint_is_ignored_on_large_problems():
