@@ -33,7 +33,13 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
-from run_bench import _conditions, _panel, envelope_conditions  # noqa: E402
+from run_bench import (  # noqa: E402
+    _conditions,
+    _one_eig_ms,
+    _panel,
+    _timed_updates,
+    envelope_conditions,
+)
 
 from flutter_monitor.core import flutter, membrane, monitor, reduced, robust  # noqa: E402
 from flutter_monitor.core.monitor import FlightCondition, FlutterMonitor  # noqa: E402
@@ -78,9 +84,7 @@ def _timed_linalg(acc: dict[str, float], cnt: dict[str, int]) -> Iterator[None]:
 
 def share(mon: FlutterMonitor, conds: list[FlightCondition]) -> dict:
     """Update median, and the linear algebra's time and calls per update, on ``conds``."""
-    for c in conds[:50]:  # warm-up
-        mon.update(c)
-    plain = np.array([mon.update(c).compute_time_s for c in conds])
+    plain = _timed_updates(mon, conds)  # warmed up, as the other sections
     acc: dict[str, float] = collections.defaultdict(float)
     cnt: dict[str, int] = collections.defaultdict(int)
     with _timed_linalg(acc, cnt):
@@ -125,7 +129,7 @@ def primitives(r: int, n: int) -> dict:
         ),
         f"dsytrd_{r}": _median_us(lambda: lapack.dsytrd(k)),
         f"dpotrf_{r}": _median_us(lambda: lapack.dpotrf(k)),
-        f"dgeev_{n}_vectors": _median_us(lambda: lapack.dgeev(h, compute_vl=0, compute_vr=1)),
+        f"dgeev_{n}_vectors": round(_one_eig_ms(h, repeat=2000) * 1e3, 1),
         f"dgeev_{n}_values": _median_us(lambda: lapack.dgeev(h, compute_vl=0, compute_vr=0)),
         "numpy_abs_10": _median_us(lambda: np.abs(h[0])),
     }

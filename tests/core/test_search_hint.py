@@ -122,19 +122,18 @@ def test_search_up_to_its_hint_matches_oracle_and_plain_search(seed):
 
 
 @pytest.mark.parametrize(
-    "hint, lambda_max, budget",
+    "hint, budget",
     [
-        (math.nan, None, 2000),
-        (math.inf, None, 2000),
-        (-1.0, None, 2000),
-        (0.0, None, 2000),
-        (1.0, None, 20),  # a budget too small for the stacked grid
+        (math.nan, 2000),
+        (math.inf, 2000),
+        (-1.0, 2000),
+        (0.0, 2000),
+        (1.0, 20),  # a budget too small for the stacked grid
     ],
     ids=["nan", "inf", "negative", "zero", "budget"],
 )
-def test_unusable_hint_is_ignored(hint, lambda_max, budget):
+def test_unusable_hint_is_ignored(hint, budget):
     kappa, a_hat, lam_max, kappa_max = random_modal_problem(3)
-    lam_max = lam_max if lambda_max is None else lambda_max
     args = (kappa, a_hat, lam_max, TOL)
     plain = coalescence_boundary(*args, kappa_max=kappa_max, max_evaluations=budget)
     res = coalescence_boundary(*args, kappa_max=kappa_max, max_evaluations=budget, hint=hint)
