@@ -15,7 +15,15 @@ the reuse off (``SearchState(reuse_samples=False)``: every changed problem searc
 afresh), then on the same climb with the temperatures held (only Mach and ``q`` move); the
 search kinds and eigenproblems are counted.
 
-Usage, from the repository root: ``python bench/compare_commits.py REV [n_updates] [steady]``.
+With ``random`` (after ``steady``'s place: ``REV N random [K]``) the first ``K`` seeded
+random panels of the test set (``tests/random_panels.py``, the panels of ``make bench``'s
+``online_random_panels``; the other commit's copy of that file, which draws the same
+panels, builds its configurations) each run the steady climb inside their own envelope,
+both trees interleaved: per panel the ratio of the medians and the largest ``lambda_cr``
+difference (:func:`random_steady`).
+
+Usage, from the repository root: ``python bench/compare_commits.py REV [n_updates] [steady |
+random [n_panels]]``.
 """
 
 from __future__ import annotations
@@ -62,6 +70,60 @@ def steady_conditions(mon, n: int) -> list:
     return out
 
 
+def _import_old_panels(rev: str, folder: Path):
+    """``rev``'s ``tests/random_panels.py``, importing ``flutter_monitor_old``, as a module."""
+    import importlib.util
+
+    text = subprocess.run(
+        ["git", "-C", str(ROOT), "show", f"{rev}:tests/random_panels.py"],
+        capture_output=True,
+        check=True,
+        text=True,
+    ).stdout
+    path = folder / "random_panels_old.py"
+    path.write_text(text.replace("from flutter_monitor.", "from flutter_monitor_old."))
+    spec = importlib.util.spec_from_file_location("random_panels_old", path)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["random_panels_old"] = mod  # dataclasses look their module up there
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def random_steady(old_fm, old_fc, old_panels, n_panels: int, n_updates: int) -> dict:
+    """The steady climb on the first ``n_panels`` random panels, both trees interleaved.
+
+    ``old_fm``, ``old_fc`` the other tree's ``FlutterMonitor`` and ``FlightCondition``;
+    ``old_panels`` its ``random_panels`` module. Per panel :func:`_compare`'s figures (a
+    panel that one tree cannot build is reported with its error); the worst ratio of the
+    medians over the panels, against the issue's 0.2.
+    """
+    sys.path.insert(0, str(ROOT / "tests"))
+    from random_panels import random_panel
+
+    from flutter_monitor.core.online.monitor import FlutterMonitor
+
+    rows = []
+    for seed in range(n_panels):
+        cfg, _, desc = random_panel(seed)
+        try:
+            new, old = FlutterMonitor(cfg), old_fm(old_panels.random_panel(seed)[0])
+        except Exception as exc:  # noqa: BLE001 - reported, not hidden
+            rows.append({"seed": seed, "panel": desc, "error": str(exc)[:200]})
+            continue
+        row = {"seed": seed, "panel": desc}
+        row.update(_compare(new, old, old_fc, steady_conditions(new, n_updates)))
+        rows.append(row)
+    ratios = [r["new_over_old"] for r in rows if "new_over_old" in r]
+    return {
+        "panels": rows,
+        "worst_new_over_old": max(ratios) if ratios else None,
+        "median_new_over_old": float(np.median(ratios)) if ratios else None,
+        "panels_over_0_2": sum(r > 0.2 for r in ratios),
+        "build_errors": sum("error" in r for r in rows),
+    }
+
+
 def _compare(new, old, old_cond, conds) -> dict:
     oc = [old_cond(c.mach, c.dynamic_pressure_pa, c.t_leading_c, c.t_trailing_c) for c in conds]
     for c, o in zip(conds[:30], oc[:30], strict=True):  # warm-up
@@ -89,6 +151,7 @@ def _compare(new, old, old_cond, conds) -> dict:
         "new_over_old": round(mn / mo, 3),
         "old_p99_ms": round(float(np.percentile(to, 99)) * 1e3, 3),
         "new_p99_ms": round(float(np.percentile(tn, 99)) * 1e3, 3),
+        "new_p99_over_old_median": round(float(np.percentile(tn, 99)) * 1e3 / mo, 3),
         "max_rel_lambda_cr_difference": dl,
         "new_search_kinds": kinds,
         "new_eigenproblems_median": float(np.median(evals)),
@@ -102,6 +165,7 @@ def main() -> int:
     rev = sys.argv[1]
     n = int(sys.argv[2]) if len(sys.argv) > 2 else 400
     steady = len(sys.argv) > 3 and sys.argv[3] == "steady"
+    randoms = len(sys.argv) > 3 and sys.argv[3] == "random"
     with tempfile.TemporaryDirectory() as tmp:
         _import_old(rev, Path(tmp))
         from flutter_monitor_old.core import config as old_config
@@ -121,6 +185,12 @@ def main() -> int:
         ocfg = replace(old_config.load_config(path).panel, mesh=old_config.MeshConfig(10, 10))
         old_fm, old_fc = old_monitor.FlutterMonitor, old_monitor.FlightCondition
         out: dict = {"old": rev, "updates": n}
+        if randoms:
+            k = int(sys.argv[4]) if len(sys.argv) > 4 else 40
+            old_panels = _import_old_panels(rev, Path(tmp))
+            out["random_steady"] = random_steady(old_fm, old_fc, old_panels, k, n)
+            print(json.dumps(out, indent=2))
+            return 0
         if steady:
             from flutter_monitor.core.search.search_state import SearchState
 

@@ -472,6 +472,33 @@ def measured_modes(n_updates: int) -> dict:
     return cost(n_updates)
 
 
+#: The commit issue 32's speed targets are measured against.
+BASELINE = "77e567d"
+
+
+def steady_against_baseline(n_updates: int, n_random: int) -> dict:
+    """Issue 32: the steady climb against :data:`BASELINE`, both trees interleaved in one
+    process (``bench/compare_commits.py REV N steady`` and ``... random K``, each in a
+    subprocess): the default and immovable-edge panels, then the first ``n_random``
+    random panels, each on the climb inside its own envelope."""
+    script = ROOT / "bench" / "compare_commits.py"
+    out: dict = {}
+    for key, extra in (("panels", ["steady"]), ("random_panels", ["random", str(n_random)])):
+        res = subprocess.run(
+            [sys.executable, str(script), BASELINE, str(n_updates), *extra],
+            capture_output=True,
+            text=True,
+            timeout=3600,
+            cwd=ROOT,
+        )
+        if res.returncode != 0:
+            out[key] = {"error": (res.stderr or res.stdout).strip().splitlines()[-3:]}
+            continue
+        got = json.loads(res.stdout)
+        out[key] = got["random_steady"] if key == "random_panels" else got
+    return out
+
+
 def airframe_inputs(n_updates: int) -> dict:
     """Issue 31: the update with the ``flow_angle`` and ``inplane_load`` inputs against
     without, on one engine certified with the airframe ranges, interleaved in one process
@@ -532,6 +559,11 @@ def main() -> int:
         help="only the update with the flow angle and load inputs against without (issue 31)",
     )
     p.add_argument(
+        "--steady-only",
+        action="store_true",
+        help="only the steady climb against the baseline commit (issue 32)",
+    )
+    p.add_argument(
         "--floor-only",
         action="store_true",
         help="only the update's linear-algebra time (issues 10 and 11)",
@@ -546,6 +578,9 @@ def main() -> int:
     if args.airframe_only:
         _single_threaded()
         print(json.dumps({"airframe_inputs": airframe_inputs(1000)}, indent=2))
+        return 0
+    if args.steady_only:
+        print(json.dumps({"steady_against_baseline": steady_against_baseline(300, 40)}, indent=2))
         return 0
     if args.floor_only:
         _single_threaded()
@@ -610,6 +645,7 @@ def main() -> int:
         # Issue 32: the headline on a steady climb; the fixed condition beside it.
         result["panels_per_process"] = panels_per_process("climb")
         result["panels_per_process_fixed"] = panels_per_process("fixed")
+        result["steady_against_baseline"] = steady_against_baseline(300, 40)
     result["targets"] = {
         "update_median_ms_10x10": 0.5,
         "update_p99_ms_10x10": 2.0,
@@ -619,6 +655,9 @@ def main() -> int:
         "robust_over_plain_ratio": 2.0,
         "panels_per_process_at_100_hz": 10,
         "airframe_with_over_without_ratio": 1.2,
+        "steady_median_over_baseline_median": 0.15,
+        "steady_p99_over_baseline_median": 0.5,
+        "random_panel_steady_median_over_baseline_median": 0.2,
         **THERMAL_TARGETS,
     }
     print(json.dumps(result, indent=2))
