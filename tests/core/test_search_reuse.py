@@ -121,6 +121,32 @@ def test_reused_search_equals_a_fresh_one(seed):
     assert state.last_evaluations == 0
 
 
+@pytest.mark.parametrize("seed", range(0, N_PROBLEMS, 6), ids=problem_ids()[::6])
+def test_certificate_is_stacked_only_for_a_search_at_the_same_a(seed):
+    """``A`` moving every update (a flow-angle input): no stacking, the stateless answers.
+
+    Alternating two piston-theory matrices, every search is fresh and equals a stateless
+    one exactly, eigenproblems included (no certificate was stacked for it). Back at one
+    ``A`` twice in a row, the kept certificate is stacked and reused as before: the same
+    answer to the root's tolerance.
+    """
+    kappa, a_hat, k2, a2, lambda_max, kappa_max = _perturbed(seed, 1e-4)
+    natural = np.eye(kappa.size)[np.argsort(kappa, kind="stable")]
+    k1 = np.diag(kappa)
+    state = ss.SearchState()
+    for k, a in [(k1, a_hat), (k2, a2), (k1, a_hat), (k2, a2)]:
+        res, kind = state.search(k, a, lambda_max, TOL, kappa_max=kappa_max, natural=natural)
+        ref = fl.coalescence_boundary(k, a, lambda_max, TOL, kappa_max=kappa_max, natural=natural)
+        assert kind is ss.UpdateKind.FRESH
+        assert res == ref
+    k3 = 0.5 * (k2 + k2.T) * (1.0 + 1e-7)  # the same A again: the certificate is stacked
+    res, kind = state.search(k3, a2, lambda_max, TOL, kappa_max=kappa_max, natural=natural)
+    ref = fl.coalescence_boundary(k3, a2, lambda_max, TOL, kappa_max=kappa_max, natural=natural)
+    assert (res.found, res.certified) == (ref.found, ref.certified)
+    if ref.found:
+        assert res.lambda_cr == pytest.approx(ref.lambda_cr, rel=RTOL, abs=1e-12)
+
+
 def _demo(n: int | None) -> list[FlightCondition]:
     prof = replace(load_profile(PROFILE), rate_hz=100.0)
     conds = [c for _, c in prof.samples()]

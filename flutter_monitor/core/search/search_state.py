@@ -141,6 +141,9 @@ class SearchState:
     def __init__(self, reuse_samples: bool = True) -> None:
         self.reuse_samples = bool(reuse_samples)
         self._kept: steady._Kept | None = None
+        #: The last fresh search's cover, result and search, stacked into ``_kept`` only
+        #: when a search at the same ``A`` could reuse it (:meth:`_kept_for`).
+        self._pending: tuple[march._Cover | None, FlutterResult, march._Search] | None = None
         self._settings: _Settings | None = None
         self._last: tuple[_Reference, NDArray, float, FlutterResult] | None = None
         self.last_kind: UpdateKind | None = None
@@ -149,13 +152,51 @@ class SearchState:
     def reset(self) -> None:
         """Forget the certificate: the next search starts from nothing."""
         self._kept = None
+        self._pending = None
         self._settings = None
         self._last = None
 
     @property
     def samples(self) -> int:
-        """Number of samples kept for the next search."""
+        """Number of samples kept for the next search (stacking them if not yet done)."""
+        if self._pending is not None:
+            self._kept = self._stacked(self._pending)
+            self._pending = None
         return 0 if self._kept is None else int(self._kept.lam.size)
+
+    @staticmethod
+    def _stacked(
+        pending: tuple[march._Cover | None, FlutterResult, march._Search],
+    ) -> steady._Kept | None:
+        """Stack a fresh search's certificate at its own problem (:func:`~.steady._build`)."""
+        cover, res, srch = pending
+        return steady._build(cover, res, srch)
+
+    def _kept_for(self, a_hat: NDArray, settings: _Settings) -> tuple[steady._Kept | None, int]:
+        """Return the kept certificate if a search at ``a_hat`` with ``settings`` may reuse it.
+
+        A fresh search's certificate is stacked here, at the first later search with the
+        same settings and ``A``, not when it ends: where ``A`` moves with every update
+        (a flow-angle input) it is never reused, and its stacking (which may expand a
+        sample again) is saved. The certificate is the same either way (built from the
+        same samples at the same problem). Returns it and the eigenproblems the stacking
+        solved.
+        """
+        if settings != self._settings:
+            return None, 0
+        spent = 0
+        if self._pending is not None:
+            srch = self._pending[2]
+            if not (srch.a_hat is a_hat or np.array_equal(srch.a_hat, a_hat)):
+                return None, 0
+            before = srch.evaluations
+            self._kept = self._stacked(self._pending)
+            self._pending = None
+            spent = srch.evaluations - before
+        kept = self._kept
+        if kept is None or not (kept.a_hat is a_hat or np.array_equal(kept.a_hat, a_hat)):
+            return None, spent
+        return kept, spent
 
     def search(
         self,
@@ -198,24 +239,22 @@ class SearchState:
             res = replace(last[3], evaluations=0)
             return self._done(res, UpdateKind.REPEATED)
         srch = march._Search(kappa, a_hat, tol, kmax, int(max_evaluations))
-        kept = self._kept
-        wasted = 0
-        if (
-            kept is not None
-            and settings == self._settings
-            and (kept.a_hat is a_hat or np.array_equal(kept.a_hat, a_hat))
-        ):
+        kept, wasted = self._kept_for(a_hat, settings)
+        if kept is not None:
             reused = steady._refresh(kept, srch, lam_max, natural)
             if reused is not None:
+                if wasted:  # the stacking's (module docstring of _kept_for)
+                    reused = replace(reused, evaluations=reused.evaluations + wasted)
                 self._settings = settings
                 self._last = (now, natural, kmax, reused)
                 return self._done(reused, UpdateKind.REUSED)
-            wasted = srch.evaluations
+            wasted += srch.evaluations
             srch = march._Search(kappa, a_hat, tol, kmax, int(max_evaluations))
         guess = hint() if callable(hint) else hint
         res, cover = march._fresh(srch, lam_max, natural, guess)
-        self._kept = steady._build(cover, res, srch) if self.reuse_samples else None
-        if srch.evaluations + wasted != res.evaluations:  # the building's, and a failed reuse's
+        self._kept = None
+        self._pending = (cover, res, srch) if self.reuse_samples else None
+        if srch.evaluations + wasted != res.evaluations:  # a stacking's and a failed reuse's
             res = replace(res, evaluations=srch.evaluations + wasted)
         self._settings = settings
         self._last = (now, natural, kmax, res)
