@@ -55,6 +55,31 @@ def _import_old(rev: str, folder: Path) -> None:
     sys.path.insert(0, str(folder))
 
 
+def _old_api() -> tuple:
+    """The other tree's config loader, ``MeshConfig``, ``FlutterMonitor`` and ``FlightCondition``.
+
+    The baseline's flat ``core`` or the sub-packages of later trees (whose loader returns
+    the panel's configuration, or once a ``MonitorConfig`` holding it).
+    """
+    try:
+        from flutter_monitor_old.core import config, monitor  # the baseline's layout
+
+        return (lambda p: config.load_config(p).panel), config.MeshConfig, *_pair(monitor)
+    except ImportError:
+        from flutter_monitor_old.core.config import schema, sections
+        from flutter_monitor_old.core.online import monitor, report
+
+        def load(p):  # noqa: ANN001, ANN202
+            cfg = schema.load_config(p)
+            return getattr(cfg, "panel", cfg)
+
+        return load, sections.MeshConfig, monitor.FlutterMonitor, report.FlightCondition
+
+
+def _pair(monitor) -> tuple:  # noqa: ANN001
+    return monitor.FlutterMonitor, monitor.FlightCondition
+
+
 def steady_conditions(mon, n: int) -> list:
     """``n`` conditions of a steady climb inside ``mon``'s envelope (held, then moving)."""
     from flutter_monitor.core.online.report import FlightCondition
@@ -168,8 +193,7 @@ def main() -> int:
     randoms = len(sys.argv) > 3 and sys.argv[3] == "random"
     with tempfile.TemporaryDirectory() as tmp:
         _import_old(rev, Path(tmp))
-        from flutter_monitor_old.core import config as old_config
-        from flutter_monitor_old.core import monitor as old_monitor
+        old_load, old_mesh, old_fm, old_fc = _old_api()
         from flutter_monitor_old.validation import robust_report as old_robust
         from flutter_monitor_old.validation import study as old_study
         from run_bench import _conditions, envelope_conditions
@@ -182,8 +206,7 @@ def main() -> int:
 
         path = ROOT / "config" / "flutter_monitor.yaml"
         cfg = replace(load_config(path), mesh=MeshConfig(10, 10))
-        ocfg = replace(old_config.load_config(path).panel, mesh=old_config.MeshConfig(10, 10))
-        old_fm, old_fc = old_monitor.FlutterMonitor, old_monitor.FlightCondition
+        ocfg = replace(old_load(path), mesh=old_mesh(10, 10))
         out: dict = {"old": rev, "updates": n}
         if randoms:
             k = int(sys.argv[4]) if len(sys.argv) > 4 else 40
