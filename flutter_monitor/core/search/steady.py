@@ -31,8 +31,10 @@ fails (the caller then searches afresh).
 Re-anchoring, before the headroom runs out, a few samples per update: a link of the
 below chain that would break within :data:`_HEADROOM_UPDATES` updates shrinking like the
 last gets its more shrunk sample expanded again at the current problem, or a new sample
-in its overlap where the link is thin by itself; a break re-anchors the shrunk samples at
-once and a gap under the pair's range gets one new sample. The pair samples are moved
+in its overlap where the link is thin by itself; a break re-anchors the samples either
+side of it. Each re-anchoring takes the most shrunk other samples with it, up to
+:data:`_REANCHOR_PER_UPDATE` in one stacked call; a gap under the pair's range gets one
+new sample. The pair samples are moved
 with the onset and expanded again together when their reach has shrunk or the onset
 nears the edge of ``W``'s range, their pair read from the old pair samples' enlarged
 discs, which are valid at the current problem.
@@ -65,7 +67,8 @@ _MAX_BELOW = 40
 #: smaller reach is thin by itself: it gets a new sample in its overlap, not a re-anchor.
 _THIN = 0.5
 
-#: Below samples expanded again ahead of time per update at most.
+#: Below samples expanded again together (a batch: :func:`_batch`) ahead of time or at a
+#: break, before the chain is checked again.
 _REANCHOR_PER_UPDATE = 4
 
 #: The pair samples are expanded again when a reach falls below this share of its
@@ -290,37 +293,45 @@ def _below_holds(
 ) -> bool:
     """Whether the below chain reaches ``target``; re-anchor it where its headroom is low.
 
-    Where the chain breaks, the samples on either side and those below that have lost a
-    share of their reference reach are expanded again at once (one stacked call), and the
-    chain is checked again. Ahead of time, each link whose overlap is less than
-    :data:`_HEADROOM_UPDATES` times its two samples' shrinking in the last update gets
-    its more shrunk sample expanded again, or where both are nearly fresh or the link is
-    thin even at their reference reaches (:data:`_THIN`) a new sample in its overlap.
-    ``reach`` is updated for the samples expanded.
+    Where the chain breaks, the samples on either side are expanded again with the most
+    shrunk of those below the target (:func:`_batch`, one stacked call), and the chain is
+    checked again; where it then breaks lower, every shrunk sample below the target is.
+    Ahead of time, each link whose overlap is less than :data:`_HEADROOM_UPDATES` times
+    its two samples' shrinking in the last update gets its more shrunk sample expanded
+    again (batched the same way), or where both are nearly fresh or the link is thin even
+    at their reference reaches (:data:`_THIN`) a new sample in its overlap. Batches keep
+    most updates free of any expansion and bound the cost of the others. ``reach`` is
+    updated for the samples expanded.
     """
     nb = kept.nb
     lam_l = kept.lam[:nb].tolist()
     c_b, j = _chain(lam_l, reach_l[:nb], target)
     if c_b < target:
-        with np.errstate(invalid="ignore", divide="ignore"):
-            share = reach[:nb] / kept.reach0[:nb]
-        below = kept.lam[:nb] < target
-        idx = set(np.flatnonzero(below & ~(share >= _FRESH_SHARE)).tolist())
-        idx |= {i for i in (j - 1, j) if 0 <= i < nb}
-        if not _reanchor(kept, srch, reach, reach_l, sorted(idx)):
-            return False
-        c_b, j = _chain(lam_l, reach_l[:nb], target)
+        # First the two samples either side of the break with the most shrunk others
+        # below the target, :data:`_REANCHOR_PER_UPDATE` in one stacked call (a break
+        # costs a bounded number of eigenproblems); where the chain then breaks lower,
+        # every shrunk sample below the target; where it still breaks at fresh samples,
+        # none of the others can close it: a new sample in the gap.
+        shrunk = _shrunk(kept, reach, target)
+        first = _batch([i for i in (j - 1, j) if 0 <= i < nb], shrunk)
+        if _reanchor(kept, srch, reach, reach_l, first):
+            c_b, j = _chain(lam_l, reach_l[:nb], target)
+        if c_b < target and not (j in first or j - 1 in first):
+            idx = sorted(set(shrunk) - set(first))
+            if not _reanchor(kept, srch, reach, reach_l, idx) and not first:
+                return False
+            c_b, j = _chain(lam_l, reach_l[:nb], target)
         kept.last[:nb] = reach[:nb]
         return c_b >= target or _filled(kept, srch, reach, c_b, target)
     # The links used, in plain Python (a few dozen numbers): overlap against shrinking.
     last = kept.last[:nb].tolist()
     kept.last[:nb] = reach[:nb]
-    if j < 2:
-        return True
     shrink = [
         v - w if v - w > 0.0 and math.isfinite(v - w) else 0.0
         for v, w in zip(last, reach_l[:nb], strict=True)
     ]
+    if j < 2:
+        return True
     weak = [
         w
         for w in range(j - 1)
@@ -344,7 +355,8 @@ def _below_holds(
         else:
             redo.add(w + int(np.argmin(pair_share)))
     if redo:
-        _reanchor(kept, srch, reach, reach_l, sorted(redo)[:_REANCHOR_PER_UPDATE])
+        must = sorted(redo)[:_REANCHOR_PER_UPDATE]
+        _reanchor(kept, srch, reach, reach_l, _batch(must, _shrunk(kept, reach, target)))
     if insert >= 0 and kept.nb < _MAX_BELOW:
         # Both nearly fresh: the link is weak by itself, and a sample in its overlap
         # strengthens it for good.
@@ -353,6 +365,29 @@ def _below_holds(
         if got is not None:
             kept.insert(insert + 1, got[0], srch.diag)
     return True
+
+
+def _shrunk(kept: _Kept, reach: NDArray, target: float) -> list[int]:
+    """Return the below samples under ``target`` that have lost a share of their reach.
+
+    Those keeping less than :data:`_FRESH_SHARE` of their reference reach, the most
+    shrunk first.
+    """
+    nb = kept.nb
+    with np.errstate(invalid="ignore", divide="ignore"):
+        share = reach[:nb] / kept.reach0[:nb]
+    idx = np.flatnonzero((kept.lam[:nb] < target) & ~(share >= _FRESH_SHARE))
+    return idx[np.argsort(share[idx], kind="stable")].tolist()
+
+
+def _batch(must: list[int], shrunk: list[int]) -> list[int]:
+    """Return ``must`` with the first of ``shrunk``, up to :data:`_REANCHOR_PER_UPDATE`.
+
+    Ascending. Samples re-anchored together cost one stacked call, and re-anchoring them
+    in batches leaves most updates with none.
+    """
+    room = max(_REANCHOR_PER_UPDATE - len(must), 0)
+    return sorted(set(must) | set([i for i in shrunk if i not in must][:room]))
 
 
 def _filled(kept: _Kept, srch: march._Search, reach: NDArray, c_b: float, target: float) -> bool:
