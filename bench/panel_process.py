@@ -138,9 +138,13 @@ def child(layout: str) -> int:
         gc.freeze()  # as run_nodes does: the models are long-lived
         emit(event="ready", panels=len(panels))
 
+    stats_cpu_s = [0.0]  # CPU time of the collections below, not the panels' [s]
+
     def stats() -> None:
+        c0 = time.thread_time()
         gc.collect()
         _malloc_trim()
+        stats_cpu_s[0] += time.thread_time() - c0
         t = os.times()
         emit(
             event="stats",
@@ -150,6 +154,7 @@ def child(layout: str) -> int:
             sys_cpu_s=t.system,
             executor_cpu_s=time.thread_time(),  # this task runs on the executor's thread
             executor_wait_s=_runqueue_wait_s(),
+            stats_cpu_s=stats_cpu_s[0],  # the executor's thread, inside cpu_s
             engine_cpu_s=engines.cpu_s,
             engine_updates=engines.updates,
             counts={

@@ -33,7 +33,8 @@ CPU: per step, the child's CPU time (all its threads: executor, DDS, ...) per up
 measured in the same run, the part spent in ``FlutterMonitor.update`` (thread CPU time
 around each call): ``engine_cpu_ms_per_update``; the rest, receiving the inputs, the
 update policy, publishing the outputs and ``/diagnostics`` and the executor, is
-``ros_cpu_ms_per_update``.
+``ros_cpu_ms_per_update``. The full garbage collection that each reading of the RSS does
+(below) runs on the executor's thread inside the window: its CPU time is left out.
 
 RSS: the child's ``VmRSS`` (``/proc/self/status``, after a garbage collection and a
 glibc ``malloc_trim``) at the end of each step, when every panel has been updating;
@@ -319,9 +320,10 @@ def _step(pp: PanelProcess, n: int, rate: float, window: float, threshold: float
     window_samples = set(range(k0, k0 + sent))
     out_hz = [len(a & window_samples) / span for a in pp.feeder.answered[:n]]
     updates = max(s1["engine_updates"] - s0["engine_updates"], 1)
-    cpu_ms = 1e3 * (s1["cpu_s"] - s0["cpu_s"]) / updates
+    stats_s = s1["stats_cpu_s"] - s0["stats_cpu_s"]  # the RSS figure's collection, not ROS
+    cpu_ms = 1e3 * (s1["cpu_s"] - s0["cpu_s"] - stats_s) / updates
     engine_ms = 1e3 * (s1["engine_cpu_s"] - s0["engine_cpu_s"]) / updates
-    executor_ms = 1e3 * (s1["executor_cpu_s"] - s0["executor_cpu_s"]) / updates
+    executor_ms = 1e3 * (s1["executor_cpu_s"] - s0["executor_cpu_s"] - stats_s) / updates
     sys_ms = 1e3 * (s1["sys_cpu_s"] - s0["sys_cpu_s"]) / updates
     feed_hz = sent / span
     counts = {k: v - s0["counts"][k] for k, v in s1["counts"].items()}
