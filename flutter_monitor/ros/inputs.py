@@ -14,7 +14,9 @@ In a process of several panels, Mach and dynamic pressure come from the process'
 pair of subscriptions (:class:`SharedInputs`, :mod:`.vehicle_inputs`): they hand every
 sample to each panel's :meth:`NodeInputs.deliver`, which stores it as its own
 subscription would, or, while that panel's inputs are closed, holds the newest one until
-they open (as DDS holds it for an input of its own).
+they open (as DDS holds it for an input of its own). There, a message of a panel's own
+input makes the group take every waiting sample (:meth:`SharedInputs.collect`) before each
+panel tries its update.
 """
 
 from __future__ import annotations
@@ -104,6 +106,9 @@ class SharedInputs(Protocol):
 
     def take_newest(self) -> None:
         """Take the sample waiting in each subscription's DDS history and hand it out."""
+
+    def collect(self) -> None:
+        """Take every sample waiting for the panels, then let each panel try an update."""
 
 
 class InputGate(CallbackGroup):
@@ -246,9 +251,29 @@ class NodeInputs:
 
     def _received(self, name: str, msg: Any) -> None:
         self.store(name, msg)
+        if self._shared is None:
+            self._on_input()
+        else:  # the samples that came beside this one, for every panel, at once
+            self._shared.collect()
+
+    def try_now(self) -> None:
+        """Let the node try an update (after :meth:`SharedInputs.collect`)."""
         self._on_input()
 
-    def deliver(self, name: str, value: float | None, error: str | None) -> None:
+    def take_own(self) -> None:
+        """Store the sample waiting in each of this node's own inputs (open inputs only).
+
+        Called by :meth:`SharedInputs.collect` beside the shared inputs' samples; the node
+        tries its update after (:meth:`try_now`).
+        """
+        if not self.policy.gate_open:
+            return
+        for name, msg in take_waiting(self.subscriptions) or ():
+            self.store(name, msg)
+
+    def deliver(
+        self, name: str, value: float | None, error: str | None, *, update: bool = True
+    ) -> None:
         """Take one sample of a shared input (from :class:`SharedInputs`).
 
         With the inputs open it is stored and the node tries an update, as on a message of
@@ -261,13 +286,16 @@ class NodeInputs:
             The input's name.
         value, error : float or None, str or None
             The converted sample (:func:`convert`): a finite value, or why it is invalid.
+        update : bool
+            False: stored only; the caller lets the node try its update after
+            (:meth:`SharedInputs.collect`).
         """
         if not self.policy.gate_open:
             self._held[name] = (value, error)
             return
         self._held.pop(name, None)
         self._record(name, value, error)
-        if not self._taking:
+        if update and not self._taking:
             self._on_input()
 
     def _arm(self, due: float, now: float) -> None:

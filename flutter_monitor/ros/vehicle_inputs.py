@@ -12,9 +12,12 @@ that stops or turns invalid makes every panel STALE or ERROR, naming it). The
 subscriptions' callback group (:class:`~.inputs.InputGate`) is open while any panel's
 inputs are: when every panel is rate-limited the executor stops taking them, DDS keeps the
 newest sample of each (depth 1), and the first panel to open takes it (for every panel;
-one still closed holds it until it opens). The group runs on a single-threaded executor,
-as ``flutter-monitor node`` does: a sample reaches the panels from the subscription's
-callback, which must not run beside theirs.
+one still closed holds it until it opens). The callback of any input of the group, a
+vehicle input's or a panel's own, takes every sample waiting for the group
+(:meth:`VehicleInputs.collect`) before any panel updates: a set of samples for every
+panel costs the executor one wake-up and one callback. The group runs on a
+single-threaded executor, as ``flutter-monitor node`` does: a sample reaches the panels
+from the subscription's callback, which must not run beside theirs.
 """
 
 from __future__ import annotations
@@ -73,7 +76,7 @@ class VehicleInputs:
                 node,
                 Float64,
                 topic,
-                functools.partial(self._hand_out, name),
+                functools.partial(self._received, name),
                 INPUT_QOS,
                 self.gate,
             )
@@ -102,13 +105,37 @@ class VehicleInputs:
         if panel in self._panels:
             self._panels.remove(panel)
 
-    def _hand_out(self, name: str, msg: Any) -> None:
-        """Convert ``msg`` once and give it to every panel."""
+    def _hand_out(self, name: str, msg: Any, *, update: bool = True) -> None:
+        """Convert ``msg`` once and give it to every panel (``update``: each tries one)."""
         value, error = convert(msg, FLOAT64)
         for panel in tuple(self._panels):
-            panel.deliver(name, value, error)
+            panel.deliver(name, value, error, update=update)
+
+    def _received(self, name: str, msg: Any) -> None:
+        """Give a vehicle input's message to every panel, then :meth:`collect`."""
+        self._hand_out(name, msg, update=False)
+        self.collect()
 
     def take_newest(self) -> None:
         """Take the sample waiting in each subscription's DDS history and hand it out."""
         for name, msg in take_waiting(self.subscriptions) or ():
             self._hand_out(name, msg)
+
+    def collect(self) -> None:
+        """Take every sample waiting for the group, then let each panel try an update.
+
+        Called from the callback of any input of the group (a vehicle input's or a
+        panel's own): the samples of the vehicle inputs and of each open panel's own
+        inputs that have come meanwhile are taken straight from their DDS histories
+        (depth 1: the newest), as the executor would take them one wake-up and one
+        callback at a time, and each panel then tries its update once. A panel whose
+        set is now complete updates at once; the executor's own callbacks for samples
+        taken here find nothing to take.
+        """
+        panels = tuple(self._panels)
+        for name, msg in take_waiting(self.subscriptions) or ():
+            self._hand_out(name, msg, update=False)
+        for panel in panels:
+            panel.take_own()
+        for panel in panels:
+            panel.try_now()

@@ -9,6 +9,7 @@ the same inputs on their own four topics, in the same executor, and the engine
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import dataclasses
 import math
@@ -442,6 +443,62 @@ def test_the_vehicle_inputs_close_when_every_panel_waits(context, configs) -> No
         assert rig.probes["a"].spin_until(lambda: rig.updated_on(last), 30.0), (
             "the panels did not update on the newest inputs"
         )
+    finally:
+        rig.destroy()
+
+
+def _all_waiting(context: Context, subs: list) -> bool:
+    """Every subscription of ``subs`` has a sample waiting in DDS (a wait set, nothing taken)."""
+    from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+
+    with contextlib.ExitStack() as stack:
+        for sub in subs:
+            stack.enter_context(sub.handle)
+        stack.enter_context(context.handle)
+        ws = _rclpy.WaitSet(len(subs), 0, 0, 0, 0, 0, context.handle)
+        ws.clear_entities()
+        for sub in subs:
+            ws.add_subscription(sub.handle)
+        ws.wait(0)
+        ready = ws.get_ready_entities("subscription")
+    return all(sub.handle.pointer in ready for sub in subs)
+
+
+def test_one_input_callback_takes_every_waiting_sample_of_the_group(context, configs) -> None:
+    """A complete set for both panels waiting in DDS (the vehicle's two samples and each
+    panel's two temperatures): the first input callback the executor runs takes all six
+    and both panels update in it, on their engine's answer, one update each."""
+    cfgs = dict(zip("ab", configs, strict=True))
+    rig = Rig(context, cfgs, singles=False)
+    try:
+        rig.settle({p: _conditions(0)[p] for p in "ab"})
+        subs = [*rig.group.inputs.subscriptions.values()]
+        for node in rig.group.panels:
+            subs += node._inputs.subscriptions.values()
+        assert len(subs) == 6
+        conds = {p: _conditions(1)[p] for p in "ab"}
+        end = time.monotonic() + 20.0
+        while True:  # nothing spins meanwhile; best effort: publish again until all came
+            rig.publish(conds)
+            again = min(time.monotonic() + 0.5, end)
+            while not (ready := _all_waiting(context, subs)) and time.monotonic() < again:
+                pass
+            if ready:
+                break
+            assert time.monotonic() < end, "the samples did not all arrive"
+        counts = {p: rig.nodes[p].counts for p in "ab"}
+        before = {p: dict(c) for p, c in counts.items()}
+        for _ in range(100):  # timers and the probes' callbacks may come first
+            rig.ex.spin_once(timeout_sec=1.0)
+            if any(c["inputs_received"] != before[p]["inputs_received"] for p, c in counts.items()):
+                break  # the first callback that took an input
+        for p, c in counts.items():  # it took the six samples, and both panels updated
+            assert c["inputs_received"] == before[p]["inputs_received"] + 4, p
+            assert c["updates"] == before[p]["updates"] + 1, p
+        for p in "ab":
+            assert rig.nodes[p].last_report.condition == conds[p]
+            ref = copy.deepcopy(monitor_of(cfgs[p].panel)).update(conds[p])
+            assert rig.nodes[p].last_report.margin == pytest.approx(ref.margin, rel=1e-9)
     finally:
         rig.destroy()
 
