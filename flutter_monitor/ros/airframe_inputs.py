@@ -73,6 +73,8 @@ class AirframeInputs:
 
     def apply(self, cond: FlightCondition, now: float) -> tuple[FlightCondition, tuple[str, ...]]:
         """``cond`` with the fresh samples at ``now`` [s], and a WARN line per unused input."""
+        if not self.enabled and cond.flow_angle_deg is None and cond.inplane_load_n_per_m is None:
+            return cond, ()  # nothing to replace (the common case: no airframe input)
         timeout = self._settings().input_timeout_s
         fresh: dict[str, Any] = {}
         warn = []
@@ -169,6 +171,8 @@ class NodeAirframeInputs(AirframeInputs):
     def condition(self, cond: FlightCondition) -> tuple[FlightCondition, tuple[str, ...]]:
         """:meth:`apply` now; each input's change to unused is logged once as a WARN."""
         out, lines = self.apply(cond, self._clock())
+        if not lines and not self._warned:
+            return out, lines
         unused = {line.partition(":")[0] for line in lines}
         for line in lines:
             name = line.partition(":")[0]
