@@ -257,8 +257,13 @@ class NodeInputs:
             self._shared.collect()
 
     def try_now(self) -> None:
-        """Let the node try an update (after :meth:`SharedInputs.collect`)."""
-        self._on_input()
+        """Let the node try an update (after :meth:`SharedInputs.collect`).
+
+        Not while its inputs are closed: then only its wake-up updates, after taking the
+        newest samples (:meth:`take_newest`), as a message of its own cannot come.
+        """
+        if self.policy.gate_open:
+            self._on_input()
 
     def take_own(self) -> None:
         """Store the sample waiting in each of this node's own inputs (open inputs only).
