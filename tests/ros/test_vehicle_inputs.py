@@ -34,6 +34,7 @@ from flutter_monitor.ros.main import main as node_main  # noqa: E402
 from flutter_monitor.ros.node import FlutterMonitorNode  # noqa: E402
 from flutter_monitor.ros.node_config import MonitorConfig, load_node_config  # noqa: E402
 from flutter_monitor.ros.node_group import PanelGroup, PanelPlan  # noqa: E402
+from flutter_monitor.ros.update_policy import RATE_BURST  # noqa: E402
 from msg_adapters import DiagnosticLevel  # noqa: E402
 
 pytestmark = pytest.mark.ros
@@ -499,6 +500,56 @@ def test_one_input_callback_takes_every_waiting_sample_of_the_group(context, con
             assert rig.nodes[p].last_report.condition == conds[p]
             ref = copy.deepcopy(monitor_of(cfgs[p].panel)).update(conds[p])
             assert rig.nodes[p].last_report.margin == pytest.approx(ref.margin, rel=1e-9)
+    finally:
+        rig.destroy()
+
+
+def test_a_closed_panel_updates_only_at_its_own_wake_up(context, configs) -> None:
+    """Panel a limited to 1 Hz and waiting with its inputs closed, its token there before
+    its wake-up has fired (a late timer): another input's collect leaves it alone (no
+    update from stale samples, its inputs still closed and its wake-up still armed), and
+    its wake-up then takes the newest samples and updates."""
+    cfgs = dict(zip("ab", configs, strict=True))
+    rig = Rig(context, cfgs, singles=False)
+    try:
+        slow = rig.nodes["a"]
+        res = slow.set_parameters(
+            [
+                Parameter("monitor.max_update_rate_hz", value=1.0),
+                Parameter("monitor.input_timeout_s", value=30.0),
+            ]
+        )
+        assert all(r.successful for r in res)
+        rig.settle({p: _conditions(0)[p] for p in "ab"})
+
+        def waiting() -> bool:  # a's inputs closed, its token well ahead
+            due = slow._policy.deferred_due
+            return not slow._gate.is_open and due is not None and due - time.monotonic() > 0.3
+
+        k = 0
+
+        def feed() -> None:
+            nonlocal k
+            k += 1
+            rig.publish(
+                {
+                    p: dataclasses.replace(_conditions(0)[p], dynamic_pressure_pa=31e3 + k)
+                    for p in "ab"
+                }
+            )
+
+        assert rig.spin_until(waiting, 30.0, feed), "panel a's inputs did not close"
+        policy = slow._policy
+        policy._tokens = RATE_BURST  # its token is there; its wake-up has not fired yet
+        before, due = slow.counts["updates"], policy.deferred_due
+        rig.group.inputs.collect()  # what the callback of any input of the group runs
+        assert slow.counts["updates"] == before
+        assert not slow._gate.is_open and policy.deferred_due == due
+        last = {p: dataclasses.replace(_conditions(1)[p], mach=2.5) for p in "ab"}
+        rig.publish(last)
+        assert rig.probes["a"].spin_until(lambda: rig.updated_on(last), 30.0), (
+            "the panels did not update on the newest inputs"
+        )
     finally:
         rig.destroy()
 
