@@ -9,6 +9,7 @@ the same inputs on their own four topics, in the same executor, and the engine
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import dataclasses
 import math
@@ -33,6 +34,7 @@ from flutter_monitor.ros.main import main as node_main  # noqa: E402
 from flutter_monitor.ros.node import FlutterMonitorNode  # noqa: E402
 from flutter_monitor.ros.node_config import MonitorConfig, load_node_config  # noqa: E402
 from flutter_monitor.ros.node_group import PanelGroup, PanelPlan  # noqa: E402
+from flutter_monitor.ros.update_policy import RATE_BURST  # noqa: E402
 from msg_adapters import DiagnosticLevel  # noqa: E402
 
 pytestmark = pytest.mark.ros
@@ -439,6 +441,112 @@ def test_the_vehicle_inputs_close_when_every_panel_waits(context, configs) -> No
             for node in rig.group.panels:
                 assert node._policy.inputs["dynamic_pressure"].value != q
                 assert not node._inputs._held
+        assert rig.probes["a"].spin_until(lambda: rig.updated_on(last), 30.0), (
+            "the panels did not update on the newest inputs"
+        )
+    finally:
+        rig.destroy()
+
+
+def _all_waiting(context: Context, subs: list) -> bool:
+    """Every subscription of ``subs`` has a sample waiting in DDS (a wait set, nothing taken)."""
+    from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+
+    with contextlib.ExitStack() as stack:
+        for sub in subs:
+            stack.enter_context(sub.handle)
+        stack.enter_context(context.handle)
+        ws = _rclpy.WaitSet(len(subs), 0, 0, 0, 0, 0, context.handle)
+        ws.clear_entities()
+        for sub in subs:
+            ws.add_subscription(sub.handle)
+        ws.wait(0)
+        ready = ws.get_ready_entities("subscription")
+    return all(sub.handle.pointer in ready for sub in subs)
+
+
+def test_one_input_callback_takes_every_waiting_sample_of_the_group(context, configs) -> None:
+    """A complete set for both panels waiting in DDS (the vehicle's two samples and each
+    panel's two temperatures): the first input callback the executor runs takes all six
+    and both panels update in it, on their engine's answer, one update each."""
+    cfgs = dict(zip("ab", configs, strict=True))
+    rig = Rig(context, cfgs, singles=False)
+    try:
+        rig.settle({p: _conditions(0)[p] for p in "ab"})
+        subs = [*rig.group.inputs.subscriptions.values()]
+        for node in rig.group.panels:
+            subs += node._inputs.subscriptions.values()
+        assert len(subs) == 6
+        conds = {p: _conditions(1)[p] for p in "ab"}
+        end = time.monotonic() + 20.0
+        while True:  # nothing spins meanwhile; best effort: publish again until all came
+            rig.publish(conds)
+            again = min(time.monotonic() + 0.5, end)
+            while not (ready := _all_waiting(context, subs)) and time.monotonic() < again:
+                pass
+            if ready:
+                break
+            assert time.monotonic() < end, "the samples did not all arrive"
+        counts = {p: rig.nodes[p].counts for p in "ab"}
+        before = {p: dict(c) for p, c in counts.items()}
+        for _ in range(100):  # timers and the probes' callbacks may come first
+            rig.ex.spin_once(timeout_sec=1.0)
+            if any(c["inputs_received"] != before[p]["inputs_received"] for p, c in counts.items()):
+                break  # the first callback that took an input
+        for p, c in counts.items():  # it took the six samples, and both panels updated
+            assert c["inputs_received"] == before[p]["inputs_received"] + 4, p
+            assert c["updates"] == before[p]["updates"] + 1, p
+        for p in "ab":
+            assert rig.nodes[p].last_report.condition == conds[p]
+            ref = copy.deepcopy(monitor_of(cfgs[p].panel)).update(conds[p])
+            assert rig.nodes[p].last_report.margin == pytest.approx(ref.margin, rel=1e-9)
+    finally:
+        rig.destroy()
+
+
+def test_a_closed_panel_updates_only_at_its_own_wake_up(context, configs) -> None:
+    """Panel a limited to 1 Hz and waiting with its inputs closed, its token there before
+    its wake-up has fired (a late timer): another input's collect leaves it alone (no
+    update from stale samples, its inputs still closed and its wake-up still armed), and
+    its wake-up then takes the newest samples and updates."""
+    cfgs = dict(zip("ab", configs, strict=True))
+    rig = Rig(context, cfgs, singles=False)
+    try:
+        slow = rig.nodes["a"]
+        res = slow.set_parameters(
+            [
+                Parameter("monitor.max_update_rate_hz", value=1.0),
+                Parameter("monitor.input_timeout_s", value=30.0),
+            ]
+        )
+        assert all(r.successful for r in res)
+        rig.settle({p: _conditions(0)[p] for p in "ab"})
+
+        def waiting() -> bool:  # a's inputs closed, its token well ahead
+            due = slow._policy.deferred_due
+            return not slow._gate.is_open and due is not None and due - time.monotonic() > 0.3
+
+        k = 0
+
+        def feed() -> None:
+            nonlocal k
+            k += 1
+            rig.publish(
+                {
+                    p: dataclasses.replace(_conditions(0)[p], dynamic_pressure_pa=31e3 + k)
+                    for p in "ab"
+                }
+            )
+
+        assert rig.spin_until(waiting, 30.0, feed), "panel a's inputs did not close"
+        policy = slow._policy
+        policy._tokens = RATE_BURST  # its token is there; its wake-up has not fired yet
+        before, due = slow.counts["updates"], policy.deferred_due
+        rig.group.inputs.collect()  # what the callback of any input of the group runs
+        assert slow.counts["updates"] == before
+        assert not slow._gate.is_open and policy.deferred_due == due
+        last = {p: dataclasses.replace(_conditions(1)[p], mach=2.5) for p in "ab"}
+        rig.publish(last)
         assert rig.probes["a"].spin_until(lambda: rig.updated_on(last), 30.0), (
             "the panels did not update on the newest inputs"
         )
