@@ -580,7 +580,7 @@ def main() -> int:
         print(json.dumps({"airframe_inputs": airframe_inputs(1000)}, indent=2))
         return 0
     if args.steady_only:
-        print(json.dumps({"steady_against_baseline": steady_against_baseline(300, 40)}, indent=2))
+        print(json.dumps({"steady_against_baseline": steady_against_baseline(300, 12)}, indent=2))
         return 0
     if args.floor_only:
         _single_threaded()
@@ -645,7 +645,7 @@ def main() -> int:
         # Issue 32: the headline on a steady climb; the fixed condition beside it.
         result["panels_per_process"] = panels_per_process("climb")
         result["panels_per_process_fixed"] = panels_per_process("fixed")
-        result["steady_against_baseline"] = steady_against_baseline(300, 40)
+        result["steady_against_baseline"] = steady_against_baseline(300, 12)
     result["targets"] = {
         "update_median_ms_10x10": 0.5,
         "update_p99_ms_10x10": 2.0,
