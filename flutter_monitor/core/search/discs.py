@@ -249,10 +249,12 @@ def _rates(
 def load_disc_kernel() -> Callable[..., tuple]:
     """Return the compiled disc kernel (:mod:`~flutter_monitor.core.search.disc_kernel`).
 
-    The first call compiles it, or loads it from numba's cache; build it at start-up
-    (:class:`~flutter_monitor.core.online.monitor.FlutterMonitor` does), not on the hot path.
-    Raises ``ModuleNotFoundError`` when numba is not installed.
+    The first call compiles it, or loads it from numba's cache, and the steady update's
+    onset kernel with it (:mod:`~flutter_monitor.core.search.pair_kernel`); build them at
+    start-up (:class:`~flutter_monitor.core.online.monitor.FlutterMonitor` does), not on
+    the hot path. Raises ``ModuleNotFoundError`` when numba is not installed.
     """
+    from . import pair_kernel  # noqa: F401  (compiled or loaded from the cache on import)
     from .disc_kernel import disc_stack
 
     return disc_stack

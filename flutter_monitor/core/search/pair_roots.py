@@ -154,6 +154,94 @@ def _bracketed(
     return None
 
 
+def _onset(
+    kept: _Kept,
+    srch: march._Search,
+    lam_a: float,
+    check_a: bool,
+    w: tuple[int, float],
+    a: tuple[int, float],
+    compiled: bool = True,
+) -> tuple[float, float, NDArray, NDArray] | None:
+    """Locate ``lambda_cr`` again on the pair's discriminant, from the last onset.
+
+    With ``check_a`` first the pair's significance at ``lam_a`` (by its eigenvalues).
+    Then a Newton step with the last slope (else a secant from two points), bracketed and
+    narrowed by :func:`_bracketed`, on the ranges of the pair samples ``w`` and ``a``
+    (``(index, reach)``, ``W``'s tried first). Returns ``lambda_cr``, the discriminant's
+    slope there, the pair's eigenvalues ``(2,)`` and eigenvectors ``(n, 2)``, or ``None``
+    where the kept certificate does not prove it. The compiled kernel
+    (:func:`~flutter_monitor.core.search.pair_kernel.pair_onset`) does it in one call,
+    and this function's Python code (``compiled=False``), the reference, where the kernel
+    cannot decide.
+    """
+    x0 = 2.0 * kept.lam_cr - kept.lam_cr_prev
+    if compiled:
+        from .pair_kernel import Onset, pair_onset
+
+        status, n_eig, lam_cr, slope, mu_cr, x_cr, real = pair_onset(
+            srch.diag,
+            srch.a_hat,
+            kept.lam,
+            kept.mu,
+            kept.bdiag,
+            kept.pair,
+            np.array((w[0], a[0])),
+            np.array((w[1], a[1])),
+            x0,
+            kept.slope,
+            lam_a,
+            check_a,
+            srch.tol,
+            srch.kmax,
+        )
+        srch.evaluations += n_eig
+        if status == Onset.FOUND:
+            return lam_cr, slope, mu_cr, (x_cr.real.copy() if real else x_cr)
+        if status == Onset.NONE:
+            return None
+    ranges = (_range(kept, *w), _range(kept, *a))
+    seen: dict[float, tuple[NDArray, NDArray]] = {}
+
+    def pairs(lams: list[float], vectors: bool = False) -> NDArray:
+        """Read the pair's eigenvalues ``(len(lams), 2)`` from the pair samples' discs."""
+        return _pairs_at(kept, srch, lams, ranges, seen if vectors else None)
+
+    try:
+        # The pair is still significant at A (found): by its discs, else its eigenvalues.
+        if check_a:
+            mu_p = pairs([lam_a])[0]
+            tol, kmax = srch.tol, srch.kmax
+            if not np.any((np.abs(mu_p.imag) > tol * np.abs(mu_p)) & (mu_p.real <= kmax)):
+                return None
+        # Newton-like: the onset extrapolated from the last two, and a point beside it.
+        # With the last slope one point gives the first (Newton) step, else two.
+        xs = [x0] if kept.slope < 0.0 else [x0, x0 * (1.0 + _STEP_RTOL)]
+        got = pairs(xs)
+        d = got[:, 0] - got[:, 1]
+        root = _bracketed(pairs, xs, (d * d).real.tolist(), lam_a, kept.slope)
+        if root is None:
+            return None
+        lam_cr, slope, b = root
+        # The pair's eigenvectors at the bracket's complex end, within the root's tolerance
+        # of lambda_cr (else at lambda_cr itself).
+        mu_cr, x_vec = seen[b] if b in seen else _members(kept, srch, lam_cr, ranges, True)
+    except _OutOfRange:
+        return None
+    assert x_vec is not None
+    return lam_cr, slope, mu_cr, x_vec
+
+
+def _range(kept: _Kept, s: int, reach: float) -> tuple:
+    """Pair sample ``s``'s range and pair discs: ``(s, lambda_s, reach, (mu_i, b_i, mu_j, b_j))``.
+
+    Python numbers: the pair's centres at ``lambda`` are ``mu + (lambda - lambda_s) b``.
+    """
+    i, j = int(kept.pair[s, 0]), int(kept.pair[s, 1])
+    mu, b = kept.mu[s].tolist(), kept.bdiag[s].tolist()
+    return s, float(kept.lam[s]), reach, (mu[i], b[i], mu[j], b[j])
+
+
 def _secant_zero(xs: list[float], ds: list[float]) -> float | None:
     """Return the zero of the secant through the two newest points (``None`` if flat)."""
     (x0, x1), (y0, y1) = xs[-2:], ds[-2:]

@@ -47,7 +47,7 @@ from numpy.typing import NDArray
 
 from . import discs, march
 from .kept import _columns, _Kept
-from .pair_roots import _STEP_RTOL, _bracketed, _members, _OutOfRange, _pairs_at
+from .pair_roots import _onset
 from .result import FlutterResult
 
 __all__ = []
@@ -212,12 +212,13 @@ def _chain(lam: list[float], reach: list[float], target: float) -> tuple[float, 
 
 
 def _refresh(
-    kept: _Kept, srch: march._Search, lam_max: float, natural: NDArray
+    kept: _Kept, srch: march._Search, lam_max: float, natural: NDArray, compiled: bool = True
 ) -> FlutterResult | None:
     """Prove the answer at ``srch``'s problem from the kept certificate (module docstring).
 
     Returns the result, ``kept`` updated for the next update, or ``None`` when the kept
-    certificate does not prove it (then a fresh search must run).
+    certificate does not prove it (then a fresh search must run). ``compiled=False``
+    locates the onset with the Python reference only (``pair_roots._onset``).
     """
     from .disc_kernel import enlarged_reaches
 
@@ -242,39 +243,10 @@ def _refresh(
     ia, iw = kept.nb, kept.iw  # moved by a sample inserted below
     if not kept.found:
         return march._not_found(srch, lam_max, True)
-    ranges = (_range(kept, iw, r_w), _range(kept, ia, r_a))
-
-    seen: dict[float, tuple[NDArray, NDArray]] = {}
-
-    def pairs(lams: list[float], vectors: bool = False) -> NDArray:
-        """Read the pair's eigenvalues ``(len(lams), 2)`` from the pair samples' discs."""
-        return _pairs_at(kept, srch, lams, ranges, seen if vectors else None)
-
-    def disc(lam: float) -> float:
-        return march._disc_value(pairs([lam])[0])
-
-    try:
-        # The pair is still significant at A (found): by its discs, else its eigenvalues.
-        if not sig_a:
-            mu_p = pairs([lam_a])[0]
-            if not np.any((np.abs(mu_p.imag) > tol * np.abs(mu_p)) & (mu_p.real <= kmax)):
-                return None
-        # Newton-like: the onset extrapolated from the last two, and a point beside it.
-        # With the last slope one point gives the first (Newton) step, else two.
-        x0 = 2.0 * kept.lam_cr - kept.lam_cr_prev
-        xs = [x0] if kept.slope < 0.0 else [x0, x0 * (1.0 + _STEP_RTOL)]
-        got = pairs(xs)
-        d = got[:, 0] - got[:, 1]
-        root = _bracketed(pairs, xs, (d * d).real.tolist(), lam_a, kept.slope)
-        if root is None:
-            return None
-        lam_cr, slope, b = root
-        # The pair's eigenvectors at the bracket's complex end, within the root's tolerance
-        # of lambda_cr (else at lambda_cr itself).
-        mu_cr, x_cr = seen[b] if b in seen else _members(kept, srch, lam_cr, ranges, True)
-    except _OutOfRange:
+    onset = _onset(kept, srch, lam_a, not sig_a, (iw, r_w), (ia, r_a), compiled)
+    if onset is None:
         return None
-    assert x_cr is not None
+    lam_cr, slope, mu_cr, x_cr = onset
     res = march._result(srch, lam_cr, mu_cr, x_cr, natural, lam_max, True, lam_a)
     kept.lam_cr_prev, kept.lam_cr, kept.slope = kept.lam_cr, lam_cr, slope
     if (
@@ -430,13 +402,3 @@ def _move_pair(
     kept.put(idx, cols, srch.diag)
     kept.pair[idx] = pairs
     kept.anchored = kept.lam_cr
-
-
-def _range(kept: _Kept, s: int, reach: float) -> tuple:
-    """Pair sample ``s``'s range and pair discs: ``(s, lambda_s, reach, (mu_i, b_i, mu_j, b_j))``.
-
-    Python numbers: the pair's centres at ``lambda`` are ``mu + (lambda - lambda_s) b``.
-    """
-    i, j = int(kept.pair[s, 0]), int(kept.pair[s, 1])
-    mu, b = kept.mu[s].tolist(), kept.bdiag[s].tolist()
-    return s, float(kept.lam[s]), reach, (mu[i], b[i], mu[j], b[j])
