@@ -185,9 +185,13 @@ def _is_message_package(name: str) -> bool:
 
 
 def _core_allows(name: str) -> bool:
-    """Core: the standard library, numpy, scipy, yaml, numba and core itself; nothing else."""
+    """Core: the standard library, numpy, scipy, yaml, numba and core itself; nothing else.
+
+    llvmlite is numba's own compiler back end (installed with it): ``search/pair_kernel``
+    registers SciPy's ``dgeev`` with it under a name its cached code links against.
+    """
     return _is_stdlib(name) or _under(
-        name, "numpy", "scipy", "yaml", "numba", "flutter_monitor.core"
+        name, "numpy", "scipy", "yaml", "numba", "llvmlite", "flutter_monitor.core"
     )
 
 

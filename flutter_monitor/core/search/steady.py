@@ -25,8 +25,11 @@ fraction of the root's tolerance either side of the estimate (secant or quadrati
 again where they do not bracket it), narrowed by
 :func:`~flutter_monitor.core.search.march._root` (a fresh search's root finder and
 tolerance); the pair is read at each point from the discs of the pair sample whose range
-holds it. It returns ``None`` where any of this
-fails (the caller then searches afresh).
+holds it. That root is one compiled call
+(:func:`~flutter_monitor.core.search.pair_kernel.pair_onset`, ``dgeev`` included), whose
+Python reference (:func:`~flutter_monitor.core.search.pair_roots._onset` with
+``compiled=False``) runs where the kernel cannot decide. It returns ``None`` where any of
+this fails (the caller then searches afresh).
 
 Re-anchoring, before the headroom runs out, a few samples per update: a link of the
 below chain that would break within :data:`_HEADROOM_UPDATES` updates shrinking like the
