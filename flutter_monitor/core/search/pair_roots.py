@@ -5,7 +5,10 @@ problem ``K_f + lambda A_f``, one ``dgeev`` gives the eigenvalues, and the pair 
 nearest the centres the kept samples predict there (closed under conjugation). The onset
 ``lambda_cr`` is the zero of the pair's discriminant (real pair below, complex above),
 bracketed from the last value by secant steps and finished by the fresh search's root
-finder (:func:`~flutter_monitor.core.search.march._root`) to the same tolerance.
+finder (:func:`~flutter_monitor.core.search.march._root`) to the same tolerance
+(:func:`_onset`). This Python code is the reference of the compiled kernel that the
+update runs (:mod:`~flutter_monitor.core.search.pair_kernel`), and runs where that kernel
+cannot decide.
 """
 
 from __future__ import annotations
