@@ -34,10 +34,9 @@ this fails (the caller then searches afresh).
 Re-anchoring, before the headroom runs out, a few samples per update: a link of the
 below chain that would break within :data:`_HEADROOM_UPDATES` updates shrinking like the
 last gets its more shrunk sample expanded again at the current problem, or a new sample
-in its overlap where the link is thin by itself; a break re-anchors the samples either
-side of it. Each re-anchoring takes the most shrunk other samples with it, up to
-:data:`_REANCHOR_PER_UPDATE` in one stacked call; a gap under the pair's range gets one
-new sample. The pair samples are moved
+in its overlap where the link is thin by itself, taking the most shrunk other samples
+with it up to :data:`_REANCHOR_PER_UPDATE` in one stacked call; a break re-anchors the
+shrunk samples at once and a gap under the pair's range gets one new sample. The pair samples are moved
 with the onset and expanded again together when their reach has shrunk or the onset
 nears the edge of ``W``'s range, their pair read from the old pair samples' enlarged
 discs, which are valid at the current problem.
@@ -70,8 +69,7 @@ _MAX_BELOW = 40
 #: smaller reach is thin by itself: it gets a new sample in its overlap, not a re-anchor.
 _THIN = 0.5
 
-#: Below samples expanded again together (a batch: :func:`_batch`) ahead of time or at a
-#: break, before the chain is checked again.
+#: Below samples expanded again together ahead of time (a batch: :func:`_batch`).
 _REANCHOR_PER_UPDATE = 4
 
 #: The pair samples are expanded again when a reach falls below this share of its
@@ -268,34 +266,27 @@ def _below_holds(
 ) -> bool:
     """Whether the below chain reaches ``target``; re-anchor it where its headroom is low.
 
-    Where the chain breaks, the samples on either side are expanded again with the most
-    shrunk of those below the target (:func:`_batch`, one stacked call), and the chain is
-    checked again; where it then breaks lower, every shrunk sample below the target is.
-    Ahead of time, each link whose overlap is less than :data:`_HEADROOM_UPDATES` times
-    its two samples' shrinking in the last update gets its more shrunk sample expanded
-    again (batched the same way), or where both are nearly fresh or the link is thin even
-    at their reference reaches (:data:`_THIN`) a new sample in its overlap. Batches keep
-    most updates free of any expansion and bound the cost of the others. ``reach`` is
-    updated for the samples expanded.
+    Where the chain breaks, the samples on either side and every shrunk sample below the
+    target are expanded again at once (one stacked call; a sample lower in the chain may
+    reach past the break), and the chain is checked again. Ahead of time, each link whose
+    overlap is less than :data:`_HEADROOM_UPDATES` times its two samples' shrinking in the
+    last update gets its more shrunk sample expanded again, with the most shrunk others up
+    to :data:`_REANCHOR_PER_UPDATE` (:func:`_batch`: re-anchored in batches, most updates
+    expand none and fewer chains break), or where both are nearly fresh or the link is
+    thin even at their reference reaches (:data:`_THIN`) a new sample in its overlap.
+    ``reach`` is updated for the samples expanded.
     """
     nb = kept.nb
     lam_l = kept.lam[:nb].tolist()
     c_b, j = _chain(lam_l, reach_l[:nb], target)
     if c_b < target:
-        # First the two samples either side of the break with the most shrunk others
-        # below the target, :data:`_REANCHOR_PER_UPDATE` in one stacked call (a break
-        # costs a bounded number of eigenproblems); where the chain then breaks lower,
-        # every shrunk sample below the target; where it still breaks at fresh samples,
-        # none of the others can close it: a new sample in the gap.
-        shrunk = _shrunk(kept, reach, target)
-        first = _batch([i for i in (j - 1, j) if 0 <= i < nb], shrunk)
-        if _reanchor(kept, srch, reach, reach_l, first):
-            c_b, j = _chain(lam_l, reach_l[:nb], target)
-        if c_b < target and not (j in first or j - 1 in first):
-            idx = sorted(set(shrunk) - set(first))
-            if not _reanchor(kept, srch, reach, reach_l, idx) and not first:
-                return False
-            c_b, j = _chain(lam_l, reach_l[:nb], target)
+        # The samples either side of the break and every shrunk one below the target (a
+        # sample lower in the chain, fresh again, may reach past the break), in one
+        # stacked call.
+        idx = set(_shrunk(kept, reach, target)) | {i for i in (j - 1, j) if 0 <= i < nb}
+        if not _reanchor(kept, srch, reach, reach_l, sorted(idx)):
+            return False
+        c_b, j = _chain(lam_l, reach_l[:nb], target)
         kept.last[:nb] = reach[:nb]
         return c_b >= target or _filled(kept, srch, reach, c_b, target)
     # The links used, in plain Python (a few dozen numbers): overlap against shrinking.
