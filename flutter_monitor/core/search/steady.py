@@ -36,10 +36,10 @@ below chain that would break within :data:`_HEADROOM_UPDATES` updates shrinking 
 last gets its more shrunk sample expanded again at the current problem, or a new sample
 in its overlap where the link is thin by itself, taking the most shrunk other samples
 with it up to :data:`_REANCHOR_PER_UPDATE` in one stacked call; a break re-anchors the
-shrunk samples at once and a gap under the pair's range gets one new sample. The pair samples are moved
-with the onset and expanded again together when their reach has shrunk or the onset
-nears the edge of ``W``'s range, their pair read from the old pair samples' enlarged
-discs, which are valid at the current problem.
+shrunk samples at once and a gap under the pair's range gets one new sample. The pair
+samples are moved with the onset and expanded again together when their reach has
+shrunk or the onset nears the edge of ``W``'s range, their pair read from the old pair
+samples' enlarged discs, which are valid at the current problem.
 """
 
 from __future__ import annotations
