@@ -81,18 +81,11 @@ def _pair(monitor) -> tuple:  # noqa: ANN001
 
 
 def steady_conditions(mon, n: int) -> list:
-    """``n`` conditions of a steady climb inside ``mon``'s envelope (held, then moving)."""
-    from flutter_monitor.core.online.report import FlightCondition
+    """``n`` conditions of the steady climb inside ``mon``'s envelope (``tests/climb.py``)."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from climb import steady_climb
 
-    env = mon.certificate.envelope
-    span = env.t_max_c - env.t_min_c
-    out = []
-    for k in range(n):
-        f = k / max(n - 1, 1)
-        t_le = env.t_min_c + 0.1 * span + 0.3 * span * f
-        t_te = t_le - min(0.2 * span, env.gradient_max_c) * 0.5 * f
-        out.append(FlightCondition(2.0 + f, 3e4 + 2e4 * f, t_le, t_te))
-    return out
+    return steady_climb(mon, n)
 
 
 def _import_old_panels(rev: str, folder: Path):

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from cached import monitor, random_monitor
+from climb import steady_climb
 from random_panels import panel_id
 
 from flutter_monitor.core.config.schema import load_config
@@ -118,14 +119,8 @@ def _monitor(which: str):
 def _sequence(mon, n: int, seed: int) -> list[FlightCondition]:
     """A steady climb (the bench's), a seeded random walk about it, then steps of 50 °C."""
     env = mon.certificate.envelope
-    span = env.t_max_c - env.t_min_c
     rng = np.random.default_rng(seed)
-    out = []
-    for k in range(n):
-        f = k / max(n - 1, 1)
-        t_le = env.t_min_c + 0.1 * span + 0.3 * span * f
-        t_te = t_le - min(0.2 * span, env.gradient_max_c) * 0.5 * f
-        out.append(FlightCondition(2.0 + f, 3e4 + 2e4 * f, t_le, t_te))
+    out = steady_climb(mon, n)
     t = np.array([out[-1].t_leading_c, out[-1].t_trailing_c])
     for _ in range(n):
         step = rng.normal(0.0, 0.3, 2)

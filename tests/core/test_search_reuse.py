@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from cached import monitor, random_monitor
+from climb import steady_climb
 from random_panels import panel_id
 from random_problems import N_PROBLEMS, TOL, family, problem_ids, random_modal_problem
 from scipy.linalg import expm
@@ -330,24 +331,11 @@ def test_compiled_enlargement_equals_numpy(seed, exempt):
             assert np.all(np.abs(inside.imag) > TOL * np.abs(inside)), inside
 
 
-def _climb(mon: FlutterMonitor, n: int) -> list[FlightCondition]:
-    """A steady climb inside the envelope (``bench/compare_commits.py``'s steady sequence)."""
-    env = mon.certificate.envelope
-    span = env.t_max_c - env.t_min_c
-    out = []
-    for k in range(n):
-        f = k / max(n - 1, 1)
-        t_le = env.t_min_c + 0.1 * span + 0.3 * span * f
-        t_te = t_le - min(0.2 * span, env.gradient_max_c) * 0.5 * f
-        out.append(FlightCondition(2.0 + f, 3e4 + 2e4 * f, t_le, t_te))
-    return out
-
-
 @pytest.mark.parametrize("which", ["default", "immovable"])
 def test_steady_climb_reuses_its_certificate_and_equals_stateless_updates(which):
     """The climb of the bench: nearly every update from the kept certificate, each equal."""
     mon = _monitor(which)
-    conds = _climb(mon, 200)
+    conds = steady_climb(mon, 200)
     kinds = _same_as_stateless(mon, conds)
     assert kinds.get("reused", 0) >= 0.9 * len(conds), kinds
 
@@ -358,7 +346,7 @@ def test_reuse_switched_off_searches_afresh(which):
     mon = _monitor(which)
     state = ss.SearchState(reuse_samples=False)
     kinds = set()
-    for c in _climb(mon, 6):
+    for c in steady_climb(mon, 6):
         mon.search_state = state
         r = mon.update(c)
         kinds.add(r.search_kind)

@@ -340,6 +340,38 @@ def test_a_missing_invalid_or_stale_vehicle_input_is_handled_as_by_a_single_node
         rig.destroy()
 
 
+def _close_panel_a(rig):  # noqa: ANN001, ANN202
+    """Limit panel a to 1 Hz and feed both panels until a waits with its inputs closed.
+
+    Returns a's node; its token is then well ahead (more than 0.3 s).
+    """
+    slow = rig.nodes["a"]
+    res = slow.set_parameters(
+        [
+            Parameter("monitor.max_update_rate_hz", value=1.0),
+            Parameter("monitor.input_timeout_s", value=30.0),
+        ]
+    )
+    assert all(r.successful for r in res)
+    rig.settle({p: _conditions(0)[p] for p in "ab"})
+
+    def waiting() -> bool:  # a's inputs closed, its token well ahead
+        due = slow._policy.deferred_due
+        return not slow._gate.is_open and due is not None and due - time.monotonic() > 0.3
+
+    k = 0
+
+    def feed() -> None:
+        nonlocal k
+        k += 1
+        rig.publish(
+            {p: dataclasses.replace(_conditions(0)[p], dynamic_pressure_pa=31e3 + k) for p in "ab"}
+        )
+
+    assert rig.spin_until(waiting, 30.0, feed), "panel a's inputs did not close"
+    return slow
+
+
 def test_a_rate_limited_panel_takes_the_newest_vehicle_sample(context, configs) -> None:
     """Panel a limited to 1 Hz (its inputs close while it waits for a token), b at the
     default 200 Hz (open, so the vehicle subscriptions keep taking): the vehicle sample
@@ -347,33 +379,7 @@ def test_a_rate_limited_panel_takes_the_newest_vehicle_sample(context, configs) 
     cfgs = dict(zip("ab", configs, strict=True))
     rig = Rig(context, cfgs, singles=False)
     try:
-        slow, fast = rig.nodes["a"], rig.nodes["b"]
-        res = slow.set_parameters(
-            [
-                Parameter("monitor.max_update_rate_hz", value=1.0),
-                Parameter("monitor.input_timeout_s", value=30.0),
-            ]
-        )
-        assert all(r.successful for r in res)
-        rig.settle({p: _conditions(0)[p] for p in "ab"})
-
-        def waiting() -> bool:  # a's inputs closed, its token well ahead
-            due = slow._policy.deferred_due
-            return not slow._gate.is_open and due is not None and due - time.monotonic() > 0.3
-
-        k = 0
-
-        def feed() -> None:
-            nonlocal k
-            k += 1
-            rig.publish(
-                {
-                    p: dataclasses.replace(_conditions(0)[p], dynamic_pressure_pa=31e3 + k)
-                    for p in "ab"
-                }
-            )
-
-        assert rig.spin_until(waiting, 30.0, feed), "panel a's inputs did not close"
+        slow, fast = _close_panel_a(rig), rig.nodes["b"]
         last = {p: dataclasses.replace(_conditions(1)[p], mach=2.5) for p in "ab"}
         rig.publish(last)
         q = last["a"].dynamic_pressure_pa
@@ -512,33 +518,7 @@ def test_a_closed_panel_updates_only_at_its_own_wake_up(context, configs) -> Non
     cfgs = dict(zip("ab", configs, strict=True))
     rig = Rig(context, cfgs, singles=False)
     try:
-        slow = rig.nodes["a"]
-        res = slow.set_parameters(
-            [
-                Parameter("monitor.max_update_rate_hz", value=1.0),
-                Parameter("monitor.input_timeout_s", value=30.0),
-            ]
-        )
-        assert all(r.successful for r in res)
-        rig.settle({p: _conditions(0)[p] for p in "ab"})
-
-        def waiting() -> bool:  # a's inputs closed, its token well ahead
-            due = slow._policy.deferred_due
-            return not slow._gate.is_open and due is not None and due - time.monotonic() > 0.3
-
-        k = 0
-
-        def feed() -> None:
-            nonlocal k
-            k += 1
-            rig.publish(
-                {
-                    p: dataclasses.replace(_conditions(0)[p], dynamic_pressure_pa=31e3 + k)
-                    for p in "ab"
-                }
-            )
-
-        assert rig.spin_until(waiting, 30.0, feed), "panel a's inputs did not close"
+        slow = _close_panel_a(rig)
         policy = slow._policy
         policy._tokens = RATE_BURST  # its token is there; its wake-up has not fired yet
         before, due = slow.counts["updates"], policy.deferred_due
