@@ -39,7 +39,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from flutter_monitor.core.search import flutter as fl  # noqa: E402
+from flutter_monitor.core.search import discs as fl  # noqa: E402
+from flutter_monitor.core.search.march import _HINT_GRID  # noqa: E402
+from flutter_monitor.core.search.problem import two_mode_estimate  # noqa: E402
 
 TOL = 1e-2
 SIZES = (8, 16, 24)
@@ -52,7 +54,7 @@ def strip_problem(n: int) -> tuple[np.ndarray, np.ndarray, float]:
     mm, pp = np.meshgrid(m, m, indexing="ij")
     with np.errstate(divide="ignore", invalid="ignore"):
         a_hat = np.where((mm + pp) % 2 == 1, 4.0 * mm * pp / (mm**2 - pp**2), 0.0)
-    return kappa, a_hat, fl.two_mode_estimate(kappa, a_hat)
+    return kappa, a_hat, two_mode_estimate(kappa, a_hat)
 
 
 def _numpy_discs(mu, x, xi, h, a_hat):  # noqa: ANN001, ANN202
@@ -92,7 +94,7 @@ def per_sample(repeat: int) -> dict:
                 "dgeev": partial(fl._geev, h, True),
             }
             if label == "real":
-                lams = est * fl._HINT_GRID
+                lams = est * _HINT_GRID
                 batch = (diag, a_hat, lams, TOL, w)
                 fns["stacked_numpy"] = partial(fl._expand_batch, *batch, compiled=False)
                 fns["stacked_compiled"] = partial(fl._expand_batch, *batch)
@@ -109,7 +111,7 @@ def per_sample(repeat: int) -> dict:
 
 _LOAD = (
     "import time; t = time.perf_counter(); import numba; t1 = time.perf_counter();"
-    "from flutter_monitor.core import flutter; flutter.load_disc_kernel();"
+    "from flutter_monitor.core.search import discs; discs.load_disc_kernel();"
     "print(t1 - t, time.perf_counter() - t1)"
 )
 
