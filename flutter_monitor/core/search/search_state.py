@@ -159,18 +159,21 @@ class SearchState:
     @property
     def samples(self) -> int:
         """Number of samples kept for the next search (stacking them if not yet done)."""
-        if self._pending is not None:
-            self._kept = self._stacked(self._pending)
-            self._pending = None
+        self._stack_pending()
         return 0 if self._kept is None else int(self._kept.lam.size)
 
-    @staticmethod
-    def _stacked(
-        pending: tuple[march._Cover | None, FlutterResult, march._Search],
-    ) -> steady._Kept | None:
-        """Stack a fresh search's certificate at its own problem (:func:`~.steady._build`)."""
-        cover, res, srch = pending
-        return steady._build(cover, res, srch)
+    def _stack_pending(self) -> int:
+        """Stack the pending fresh search's certificate at its problem (:func:`~.steady._build`).
+
+        Returns the eigenproblems the stacking solved (``0`` when nothing was pending).
+        """
+        if self._pending is None:
+            return 0
+        cover, res, srch = self._pending
+        self._pending = None
+        before = srch.evaluations
+        self._kept = steady._build(cover, res, srch)
+        return srch.evaluations - before
 
     def _kept_for(self, a_hat: NDArray, settings: _Settings) -> tuple[steady._Kept | None, int]:
         """Return the kept certificate if a search at ``a_hat`` with ``settings`` may reuse it.
@@ -184,15 +187,10 @@ class SearchState:
         """
         if settings != self._settings:
             return None, 0
-        spent = 0
-        if self._pending is not None:
-            srch = self._pending[2]
-            if not (srch.a_hat is a_hat or np.array_equal(srch.a_hat, a_hat)):
-                return None, 0
-            before = srch.evaluations
-            self._kept = self._stacked(self._pending)
-            self._pending = None
-            spent = srch.evaluations - before
+        pending_a = None if self._pending is None else self._pending[2].a_hat
+        if pending_a is not None and not (pending_a is a_hat or np.array_equal(pending_a, a_hat)):
+            return None, 0
+        spent = self._stack_pending()
         kept = self._kept
         if kept is None or not (kept.a_hat is a_hat or np.array_equal(kept.a_hat, a_hat)):
             return None, spent
